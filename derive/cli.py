@@ -1,0 +1,164 @@
+"""Command line: `python -m derive --help`.
+
+Errors in user input (model files, options) print one line naming the file and
+field and exit with status 2; ``--debug`` shows the traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+
+import sympy as sp
+
+from . import kinematics as kin
+from .expr import ExpressionError, parse_expression
+from .loader import available_models, load
+from .model import Model, ModelError
+from .notation import matrix_entries, thesis_text
+
+EXIT_USAGE = 2
+METHODS = ("Ke", "Kl", "Kq", "fk", "dh", "poe")
+
+
+class UsageError(Exception):
+    pass
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="derive", description=(
+        "Symbolic kinematics and dynamics of serial robot chains, emitted as checked code."))
+    p.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    sub.add_parser("models", help="list the shipped models")
+    show = sub.add_parser("show", help="summarise a model (shipped id or path to a .toml file)")
+    show.add_argument("model")
+    fk = sub.add_parser("fk", help="print forward kinematics: Ke, Kl, Kq (thesis 3.1), fk, DH, POE")
+    fk.add_argument("model")
+    fk.add_argument("--method", choices=METHODS + ("all",), default="all")
+    fk.add_argument("--at", default="", metavar="NAME=EXPR,...",
+                    help="substitute joint variables or parameters, e.g. theta1=pi/2,theta3=0")
+    fk.add_argument("--point", default="x,y,z", metavar="X,Y,Z", help="tool point in the last frame for Kq")
+    fk.add_argument("--notation", choices=("thesis", "sympy"), default="thesis",
+                    help="thesis: C1 = cos(theta1), S1 = sin(theta1) (default)")
+    gen = sub.add_parser("generate", help="regenerate generated/ from the shipped models (make derive)")
+    gen.add_argument("--out", type=Path, default=Path("generated"))
+    return p
+
+
+def _substitutions(model: Model, text: str) -> dict[sp.Symbol, sp.Expr]:
+    known = {s.name: s for s in model.parameters + model.q + model.qd + model.qdd}
+    known.update({s.name: s for s, _ in model.values})
+    out = {}
+    for item in filter(None, (t.strip() for t in text.split(","))):
+        name, sep, value = item.partition("=")
+        if not sep or name.strip() not in known:
+            raise UsageError(f"--at: {item!r}: expected NAME=EXPR with NAME one of {', '.join(known)}")
+        try:
+            out[known[name.strip()]] = parse_expression(value.strip(), where=f"--at {name.strip()}")
+        except ExpressionError as exc:
+            raise UsageError(str(exc)) from None
+    return out
+
+
+def _print_matrix(name: str, M, model: Model, notation: str, subs) -> None:
+    M = sp.Matrix(M).subs(subs)
+    if subs:
+        M = M.applyfunc(sp.simplify)
+    print(f"{name}:")
+    for label, text in (matrix_entries(name, M, model) if notation == "thesis"
+                        else [(f"{name}({i + 1},{j + 1})", sp.sstr(M[i, j]))
+                              for i in range(M.rows) for j in range(M.cols)]):
+        print(f"  {label} = {text}")
+
+
+def cmd_models() -> int:
+    for model_id, path in available_models().items():
+        m = load(path)
+        print(f"{model_id:20s} {m.dof} DOF  {m.title}")
+    return 0
+
+
+def cmd_show(ref: str) -> int:
+    m = load(ref)
+    print(f"{m.id}: {m.title}\n  source: {m.source}\n  file: {m.path}")
+    print(f"  parameters: {', '.join(s.name for s in m.parameters) or '(none)'}")
+    if m.values:
+        print("  values: " + ", ".join(f"{s.name}={v}" for s, v in m.values))
+    print(f"  gravity: {list(m.gravity)}")
+    for n, j in enumerate(m.joints, start=1):
+        print(f"  {n}. {j.name} ({j.type}, q={j.q}, forms: {', '.join(j.given)}) "
+              f"local axis {list(j.local.axis)} xyz {list(j.local.xyz)}; "
+              f"base axis {list(j.base.axis)} point {list(j.base.point)}; link {j.link.name} m={j.link.mass}")
+    return 0
+
+
+def cmd_fk(args) -> int:
+    m = load(args.model)
+    subs = _substitutions(m, args.at)
+    methods = METHODS if args.method == "all" else (args.method,)
+    for method in methods:
+        if method == "Ke":
+            _print_matrix("Ke", kin.Ke(m), m, args.notation, subs)
+        elif method == "Kl":
+            _print_matrix("KL", kin.Kl(m), m, args.notation, subs)
+        elif method == "fk":
+            _print_matrix("T", kin.fk(m), m, args.notation, subs)
+        elif method == "poe":
+            _print_matrix("POE", kin.poe_space(m), m, args.notation, subs)
+        elif method == "dh":
+            if all(j.dh is not None for j in m.joints):
+                _print_matrix("DH", kin.dh_fk(m), m, args.notation, subs)
+            elif args.method == "dh":
+                raise UsageError(f"{m.path}: model {m.id} has no DH table")
+        elif method == "Kq":
+            names = [t.strip() for t in args.point.split(",")]
+            if len(names) != 3:
+                raise UsageError("--point: expected three comma-separated expressions")
+            try:
+                point = [parse_expression(t, allow_unknown=True, where="--point") for t in names]
+            except ExpressionError as exc:
+                raise UsageError(str(exc)) from None
+            p, total = kin.Kq(m, point)
+            show = (lambda e: thesis_text(e, m)) if args.notation == "thesis" else sp.sstr
+            print(f"Kq: point ({', '.join(map(str, point))}) of the last frame, in the base frame:")
+            for axis, e in zip("xyz", p):
+                e = sp.simplify(e.subs(subs)) if subs else e
+                print(f"  {axis}' = {show(e)}")
+            print("Kq: total rotation quaternion [q0, (qx, qy, qz)]:")
+            for name, e in zip(("q0", "qx", "qy", "qz"), total):
+                e = sp.simplify(e.subs(subs)) if subs else e
+                print(f"  {name} = {show(e)}")
+    return 0
+
+
+def cmd_generate(out: Path) -> int:
+    from .generate import generate
+
+    files = generate(out, progress=lambda msg: print(f"derive: {msg}", file=sys.stderr))
+    print(f"derive: wrote {len(files)} files to {out}", file=sys.stderr)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    warnings.simplefilter("default")
+    warnings.formatwarning = lambda msg, *a, **k: f"warning: {msg}\n"
+    try:
+        if args.command == "models":
+            return cmd_models()
+        if args.command == "show":
+            return cmd_show(args.model)
+        if args.command == "fk":
+            return cmd_fk(args)
+        return cmd_generate(args.out)
+    except (ModelError, UsageError) as exc:
+        if args.debug:
+            raise
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("interrupted; nothing was changed", file=sys.stderr)
+        return 130

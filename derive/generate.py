@@ -1,0 +1,59 @@
+"""`make derive`: regenerate everything under generated/ from the shipped models.
+
+All products are computed in memory first, written to a temporary sibling
+folder, and swapped in only when every one of them succeeded, so an error or
+Ctrl-C leaves the previous generated/ as it was.  Output is deterministic:
+models in sorted order, no timestamps, no tool versions.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+from .loader import available_models, load_model
+from .report import kinematics_report
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+
+
+def products(progress: Callable[[str], None] = lambda _: None) -> dict[str, str]:
+    """Relative path → file text, for every generated file."""
+    out: dict[str, str] = {}
+    for model_id, path in available_models().items():
+        progress(f"{model_id}: kinematics")
+        out[f"{model_id}/kinematics.md"] = kinematics_report(load_model(path), REPO_ROOT)
+    return dict(sorted(out.items()))
+
+
+def write_tree(files: dict[str, str], out: Path) -> None:
+    """Replace ``out`` by exactly ``files``; on any failure ``out`` is left untouched."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.new-", dir=out.parent))
+    trash = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+    moved = trash / out.name
+    try:
+        for rel, text in files.items():
+            target = staging / rel
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_text(text, encoding="utf-8")
+        if out.exists():
+            os.rename(out, moved)
+        os.rename(staging, out)
+    except BaseException:
+        if moved.exists() and not out.exists():
+            os.rename(moved, out)
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    finally:
+        shutil.rmtree(trash, ignore_errors=True)
+
+
+def generate(out: Path, progress: Callable[[str], None] = lambda _: None) -> dict[str, str]:
+    files = products(progress)
+    write_tree(files, out)
+    return files

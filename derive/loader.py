@@ -1,0 +1,357 @@
+"""TOML model files → frozen :class:`~derive.model.Model`.
+
+Files are read with the standard library's ``tomllib`` (floats kept as exact
+decimals) and every value goes through :func:`derive.expr.parse_expression`,
+which never evaluates text.  Every error names the file and the field.
+"""
+
+from __future__ import annotations
+
+import decimal
+import re
+import tomllib
+import warnings
+from pathlib import Path
+
+import numpy as np
+import sympy as sp
+
+from . import geometry as g
+from . import quaternion as quat
+from .expr import ExpressionError, parse_expression, symbol
+from .model import (DH_CONVENTIONS, JOINT_TYPES, REVOLUTE, BaseForm, DHForm, Joint, Link,
+                    LocalForm, Matrix, Model, ModelError, Motor, axis_lines_agree, dh_home,
+                    home_frames, local_from_base, vanishes)
+
+MAX_FILE_BYTES = 1_000_000
+MAX_DOF = 64
+MODELS_DIR = Path(__file__).parent / "models"
+DEFAULT_GRAVITY = (0, 0, sp.Rational(-981, 100))
+FORMS = ("local", "dh", "base")  # priority of the canonical chain
+_ID = re.compile(r"[a-z][a-z0-9_]*\Z")
+
+_TOP_KEYS = {"id", "title", "source", "parameters", "values", "gravity", "tool", "joints"}
+_JOINT_KEYS = {"name", "type", "q", "qd", "qdd", "local", "base", "dh", "link", "motor"}
+_FORM_KEYS = {"local": {"axis", "xyz", "rpy"}, "base": {"axis", "point"},
+              "dh": {"convention", "a", "alpha", "d", "theta"}}
+_LINK_KEYS = {"name", "mass", "com", "inertia"}
+_INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+_MOTOR_KEYS = {"gear_ratio", "rotor_inertia", "mass"}
+
+
+def available_models() -> dict[str, Path]:
+    """Shipped models by id (the file stem), sorted."""
+    return {p.stem: p for p in sorted(MODELS_DIR.glob("*.toml"))}
+
+
+def load(ref: str | Path) -> Model:
+    """Load a shipped model by id, or a model file by path."""
+    shipped = available_models()
+    if isinstance(ref, str) and ref in shipped:
+        return load_model(shipped[ref])
+    path = Path(ref)
+    if not path.is_file():
+        raise ModelError(str(ref), "", f"no such model file or model id; shipped models: {', '.join(shipped)}")
+    return load_model(path)
+
+
+def load_model(path: str | Path) -> Model:
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ModelError(str(path), "", f"file is {size} bytes, over the {MAX_FILE_BYTES}-byte limit")
+        text = path.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise ModelError(str(path), "", f"cannot read file: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise ModelError(str(path), "", "file is not UTF-8 text") from None
+    return load_model_text(text, str(path))
+
+
+def load_model_text(text: str, path: str = "<string>") -> Model:
+    if len(text.encode("utf-8")) > MAX_FILE_BYTES:
+        raise ModelError(path, "", f"text is over the {MAX_FILE_BYTES}-byte limit")
+    try:
+        data = tomllib.loads(text, parse_float=decimal.Decimal)
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelError(path, "", f"malformed TOML: {exc}") from None
+    return _Reader(path).model(data)
+
+
+class _Reader:
+    def __init__(self, path: str):
+        self.path = path
+        self.names: dict[str, sp.Expr] = {}  # what expressions may use
+        self.used: set[str] = set()  # every declared symbol, joint variables too
+
+    def fail(self, where: str, message: str):
+        raise ModelError(self.path, where, message)
+
+    # -- scalar readers --------------------------------------------------
+    def expr(self, value, where: str) -> sp.Expr:
+        try:
+            return parse_expression(value, self.names)
+        except ExpressionError as exc:
+            self.fail(where, str(exc))
+
+    def positive_or_symbolic(self, value, where: str) -> sp.Expr:
+        e = self.expr(value, where)
+        if not e.free_symbols and not e.is_positive:
+            self.fail(where, f"must be positive, got {e}")
+        return e
+
+    def vector(self, value, where: str, n: int = 3) -> sp.Matrix:
+        if not isinstance(value, list) or len(value) != n:
+            self.fail(where, f"expected a list of {n} numbers or expressions, got {value!r}")
+        return sp.Matrix([self.expr(v, f"{where}[{k}]") for k, v in enumerate(value)])
+
+    def table(self, value, where: str, allowed: set[str], required: tuple[str, ...] = ()) -> dict:
+        if not isinstance(value, dict):
+            self.fail(where, f"expected a table, got {type(value).__name__}")
+        unknown = sorted(set(value) - allowed)
+        if unknown:
+            self.fail(f"{where}.{unknown[0]}" if where else unknown[0],
+                      f"unknown field; expected one of: {', '.join(sorted(allowed))}")
+        for key in required:
+            if key not in value:
+                self.fail(f"{where}.{key}" if where else key, "required field is missing")
+        return value
+
+    def string(self, value, where: str) -> str:
+        if not isinstance(value, str) or not value.strip():
+            self.fail(where, f"expected a non-empty string, got {value!r}")
+        return value
+
+    def new_symbol(self, name, where: str) -> sp.Symbol:
+        name = self.string(name, where)
+        try:
+            s = symbol(name)
+        except ExpressionError as exc:
+            self.fail(where, str(exc))
+        if name in self.used:
+            self.fail(where, f"symbol {name!r} is already defined")
+        self.used.add(name)
+        return s
+
+    def unit_axis(self, value, where: str) -> sp.Matrix:
+        axis = self.vector(value, where)
+        if axis.free_symbols:
+            self.fail(where, "a joint axis must be numeric (its length could not be checked)")
+        n2 = sp.nsimplify(sum(x**2 for x in axis))
+        if n2 == 0:
+            self.fail(where, "zero-length axis")
+        if n2 != 1:
+            warnings.warn(f"{self.path}: {where}: axis {list(axis)} normalised to unit length", stacklevel=2)
+            axis = axis / sp.sqrt(n2)
+        return axis
+
+    # -- model -----------------------------------------------------------
+    def model(self, data: dict) -> Model:
+        self.table(data, "", _TOP_KEYS, ("id", "joints"))
+        model_id = self.string(data["id"], "id")
+        if not _ID.match(model_id):
+            self.fail("id", f"{model_id!r} is not a lower-case identifier ([a-z][a-z0-9_]*)")
+        parameters = self.parameters(data.get("parameters", []))
+        values = self.values(data.get("values", {}))
+        gravity = self.vector(data["gravity"], "gravity") if "gravity" in data else sp.Matrix(DEFAULT_GRAVITY)
+        joints_data = data["joints"]
+        if not isinstance(joints_data, list) or not joints_data:
+            self.fail("joints", "expected at least one [[joints]] table")
+        if len(joints_data) > MAX_DOF:
+            self.fail("joints", f"{len(joints_data)} joints, over the limit of {MAX_DOF} degrees of freedom")
+        raw = [self.joint(i, j) for i, j in enumerate(joints_data)]
+        self.unique([r["name"] for r in raw], "name", "joint")
+        self.unique([r["link"].name for r in raw], "link.name", "link")
+        tool = self.tool(data.get("tool"))
+        joints, tool = self.chain(raw, tool)
+        return Model(id=model_id, title=str(data.get("title", model_id)), source=str(data.get("source", "")),
+                     path=self.path, joints=tuple(joints), parameters=tuple(parameters),
+                     values=tuple(values), gravity=Matrix(gravity), tool=Matrix(tool))
+
+    def parameters(self, value) -> list[sp.Symbol]:
+        if not isinstance(value, list):
+            self.fail("parameters", "expected a list of symbol names")
+        out = []
+        for k, name in enumerate(value):
+            s = self.new_symbol(name, f"parameters[{k}]")
+            self.names[s.name] = s
+            out.append(s)
+        return out
+
+    def values(self, value) -> list[tuple[sp.Symbol, sp.Expr]]:
+        if not isinstance(value, dict):
+            self.fail("values", "expected a table of name = number")
+        out, numeric = [], {}
+        for name, v in value.items():
+            s = self.new_symbol(name, f"values.{name}")
+            try:
+                e = parse_expression(v, numeric)
+            except ExpressionError as exc:
+                self.fail(f"values.{name}", f"{exc} (a value may use numbers and earlier values only)")
+            numeric[name] = e
+            self.names[name] = s
+            out.append((s, e))
+        return out
+
+    def joint(self, i: int, data) -> dict:
+        where = f"joints[{i}]"
+        self.table(data, where, _JOINT_KEYS, ("name", "type"))
+        name = self.string(data["name"], f"{where}.name")
+        where = f"joints[{i}] ({name})"
+        jtype = data["type"]
+        if jtype not in JOINT_TYPES:
+            self.fail(f"{where}.type", f"unknown joint type {jtype!r}; expected one of: {', '.join(JOINT_TYPES)}")
+        out = {"name": name, "type": jtype, "where": where}
+        for var, default in (("q", "q"), ("qd", "qd"), ("qdd", "qdd")):
+            out[var] = self.new_symbol(data.get(var, f"{default}{i + 1}"), f"{where}.{var}")
+        forms = [f for f in FORMS if f in data]
+        if not forms:
+            self.fail(where, "no geometry: give at least one of local, base, dh")
+        for f in forms:
+            self.table(data[f], f"{where}.{f}", _FORM_KEYS[f], ("axis",) if f != "dh" else ("convention",))
+        if "local" in data:
+            d = data["local"]
+            rpy = self.vector(d.get("rpy", [0, 0, 0]), f"{where}.local.rpy")
+            rq = quat.qmul(quat.qmul(quat.from_axis_angle((0, 0, 1), rpy[2]),
+                                     quat.from_axis_angle((0, 1, 0), rpy[1])),
+                           quat.from_axis_angle((1, 0, 0), rpy[0]))
+            out["local"] = LocalForm(Matrix(self.unit_axis(d["axis"], f"{where}.local.axis")),
+                                     Matrix(self.vector(d.get("xyz", [0, 0, 0]), f"{where}.local.xyz")),
+                                     Matrix(g.rpy_matrix(*rpy)), Matrix(rq))
+        if "base" in data:
+            d = data["base"]
+            out["base"] = BaseForm(Matrix(self.unit_axis(d["axis"], f"{where}.base.axis")),
+                                   Matrix(self.vector(d.get("point", [0, 0, 0]), f"{where}.base.point")))
+        if "dh" in data:
+            d = data["dh"]
+            if d["convention"] not in DH_CONVENTIONS:
+                self.fail(f"{where}.dh.convention", f"expected one of: {', '.join(DH_CONVENTIONS)}")
+            out["dh"] = DHForm(d["convention"], *(self.expr(d.get(k, 0), f"{where}.dh.{k}")
+                                                  for k in ("a", "alpha", "d", "theta")))
+        out["given"] = tuple(f for f in data if f in FORMS)
+        out["link"] = self.link(data.get("link"), f"{where}.link", f"{name}_link")
+        out["motor"] = self.motor(data["motor"], f"{where}.motor") if "motor" in data else None
+        return out
+
+    def link(self, data, where: str, default_name: str) -> Link:
+        if data is None:
+            return Link(default_name, sp.Integer(0), Matrix.zeros(3, 1), Matrix.zeros(3, 3))
+        self.table(data, where, _LINK_KEYS, ("mass",))
+        mass = self.positive_or_symbolic(data["mass"], f"{where}.mass")
+        com = self.vector(data.get("com", [0, 0, 0]), f"{where}.com")
+        inertia_data = self.table(data.get("inertia", {}), f"{where}.inertia", set(_INERTIA_KEYS))
+        ixx, iyy, izz, ixy, ixz, iyz = (self.expr(inertia_data.get(k, 0), f"{where}.inertia.{k}")
+                                        for k in _INERTIA_KEYS)
+        inertia = sp.Matrix([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        self.check_inertia(inertia, f"{where}.inertia")
+        name = self.string(data.get("name", default_name), f"{where}.name")
+        return Link(name, mass, Matrix(com), Matrix(inertia))
+
+    def check_inertia(self, inertia: sp.Matrix, where: str):
+        if inertia.free_symbols:
+            return  # symbolic inertial parameters are the user's to choose
+        moments = np.linalg.eigvalsh(np.array(inertia.evalf(), dtype=float))
+        scale = max(1.0, float(np.max(np.abs(moments))))
+        if moments[0] < -1e-12 * scale:
+            self.fail(where, f"inertia tensor is not positive semi-definite (principal moments {moments.tolist()})")
+        a, b, c = moments
+        if a + b < c - 1e-12 * scale:
+            self.fail(where, f"principal moments {moments.tolist()} violate the triangle inequality")
+
+    def motor(self, data, where: str) -> Motor:
+        self.table(data, where, _MOTOR_KEYS, ("gear_ratio", "rotor_inertia"))
+        mass = self.positive_or_symbolic(data["mass"], f"{where}.mass") if "mass" in data else sp.Integer(0)
+        return Motor(self.positive_or_symbolic(data["gear_ratio"], f"{where}.gear_ratio"),
+                     self.positive_or_symbolic(data["rotor_inertia"], f"{where}.rotor_inertia"), mass)
+
+    def tool(self, data) -> sp.Matrix:
+        if data is None:
+            return sp.eye(4)
+        self.table(data, "tool", {"xyz", "rpy"})
+        xyz = self.vector(data.get("xyz", [0, 0, 0]), "tool.xyz")
+        rpy = self.vector(data.get("rpy", [0, 0, 0]), "tool.rpy")
+        return g.homogeneous(g.rpy_matrix(*rpy), xyz)
+
+    def unique(self, names: list[str], key: str, what: str):
+        seen = set()
+        for i, n in enumerate(names):
+            if n in seen:
+                self.fail(f"joints[{i}].{key}", f"duplicate {what} name {n!r}")
+            seen.add(n)
+
+    # -- one canonical chain ---------------------------------------------
+    def chain(self, raw: list[dict], tool: sp.Matrix) -> tuple[list[Joint], sp.Matrix]:
+        for form in FORMS:
+            having = [form in r for r in raw]
+            if any(having) and not all(having):
+                missing = raw[having.index(False)]
+                self.fail(missing["where"], f"form {form!r} is given for some joints but not this one; "
+                          "a form must be given for every joint or for none")
+        canonical = next(f for f in FORMS if form_on_all(raw, f))
+        links = [r["link"] for r in raw]
+        if canonical == "local":
+            locals_ = [r["local"] for r in raw]
+        elif canonical == "dh":
+            locals_, links, tool = self.from_dh(raw, links, tool)
+        else:
+            prev = sp.zeros(3, 1)
+            locals_ = []
+            for r in raw:
+                locals_.append(local_from_base(r["base"].axis, r["base"].point, prev))
+                prev = r["base"].point
+        frames = home_frames(tuple(locals_))
+        joints = []
+        for r, lf, H, link in zip(raw, locals_, frames, links):
+            derived = BaseForm(Matrix(H[:3, :3] * lf.axis), Matrix(H[:3, 3]))
+            base = r.get("base", derived)
+            revolute = r["type"] == REVOLUTE
+            if not axis_lines_agree(base.axis, base.point, derived.axis, derived.point, revolute):
+                self.fail(f"{r['where']}.base", f"disagrees with the {canonical} form: axis {list(base.axis)} "
+                          f"through {list(base.point)} vs {list(derived.axis)} through {list(derived.point)}")
+            joints.append(Joint(r["name"], r["type"], r["q"], r["qd"], r["qdd"], lf, base,
+                                r.get("dh"), link, r["motor"], r["given"]))
+        if canonical != "dh" and "dh" in raw[0]:
+            self.check_dh(raw, joints)
+        return joints, tool
+
+    def from_dh(self, raw, links, tool):
+        conventions = {r["dh"].convention for r in raw}
+        if len(conventions) > 1:
+            self.fail("joints", "all joints must use the same DH convention")
+        fixed = [dh_home(r["dh"]) for r in raw]
+        z = Matrix([0, 0, 1])
+        if conventions == {"modified"}:
+            locals_ = [LocalForm(z, Matrix(F[:3, 3]), Matrix(F[:3, :3]), Matrix(qf)) for F, qf in fixed]
+            return locals_, links, tool
+        # Standard DH moves joint j about z_{j-1}: joint frame j is DH frame j-1
+        # turned by q_j, and DH frame j is joint frame j times the fixed part F_j.
+        previous = [(sp.eye(4), sp.Matrix([1, 0, 0, 0]))] + fixed[:-1]
+        locals_ = [LocalForm(z, Matrix(F[:3, 3]), Matrix(F[:3, :3]), Matrix(qf)) for F, qf in previous]
+        moved = []
+        for link, (F, _) in zip(links, fixed):
+            R, p = F[:3, :3], F[:3, 3]
+            moved.append(Link(link.name, link.mass, Matrix(R * link.com + p), Matrix(R * link.inertia * R.T)))
+        return locals_, moved, fixed[-1][0] * tool
+
+    def check_dh(self, raw, joints):
+        """Each DH joint axis must be the same line as in the canonical chain."""
+        H = sp.eye(4)
+        standard = raw[0]["dh"].convention == "standard"
+        for r, joint in zip(raw, joints):
+            F, _ = dh_home(r["dh"])
+            if not standard:
+                H = H * F
+            axis, point = H[:3, 2], H[:3, 3]
+            if not axis_lines_agree(axis, point, joint.base.axis, joint.base.point, joint.revolute):
+                self.fail(f"{r['where']}.dh", f"disagrees with the local form: DH axis {list(axis)} through "
+                          f"{list(point)} vs {list(joint.base.axis)} through {list(joint.base.point)}")
+            if standard:
+                H = H * F
+
+
+def form_on_all(raw: list[dict], form: str) -> bool:
+    return all(form in r for r in raw)
+
+
+__all__ = ["available_models", "load", "load_model", "load_model_text", "ModelError", "vanishes"]

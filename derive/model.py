@@ -1,0 +1,198 @@
+"""Robot models: frozen data read from TOML model files.
+
+A model is a serial chain of revolute and prismatic joints.  Each joint may be
+written in any of the forms the thesis and the field use (see README):
+
+- ``local``: axis in the joint's own frame and the pose of that frame in the
+  previous one at the home pose (thesis table 3.2, "Lie groups"; URDF);
+- ``base``: axis direction and a point on the axis, both in the base frame at
+  the home pose (thesis table 3.1, conjugation / "Euler");
+- ``dh``: Denavit–Hartenberg, standard or modified (thesis 2.1.2 (6)).
+
+Loading converts the file into one canonical local-frame chain and derives
+the base-frame form of every joint from it; every form written in the file is
+checked against the canonical chain, so a model whose tables disagree never
+loads.  Link inertial data are expressed in the joint frame of the local
+chain (for standard DH, in DH frame j as written, converted on load).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import sympy as sp
+
+from . import geometry as g
+from . import quaternion as quat
+from .trig import trig_is_zero
+
+REVOLUTE, PRISMATIC = "revolute", "prismatic"
+JOINT_TYPES = (REVOLUTE, PRISMATIC)
+DH_CONVENTIONS = ("standard", "modified")
+
+Matrix = sp.ImmutableMatrix
+
+
+class ModelError(Exception):
+    """A model description that cannot be used; names the file and the field."""
+
+    def __init__(self, path: str, fieldname: str, message: str):
+        self.path, self.field, self.message = str(path), fieldname, message
+        where = f"{self.path}: {fieldname}" if fieldname else self.path
+        super().__init__(f"{where}: {message}")
+
+
+@dataclass(frozen=True)
+class LocalForm:
+    """Joint in its own frame: axis, and the home pose of the frame in its parent."""
+
+    axis: Matrix  # 3×1, unit, in frame j
+    xyz: Matrix  # 3×1, origin of frame j in frame j−1 at home
+    rotation: Matrix  # 3×3, orientation of frame j in frame j−1 at home
+    quaternion: Matrix  # 4×1 unit quaternion of ``rotation`` (exact)
+
+    @property
+    def home(self) -> Matrix:
+        return Matrix(g.homogeneous(self.rotation, self.xyz))
+
+
+@dataclass(frozen=True)
+class BaseForm:
+    """Joint axis in the base frame at home: direction and one point on it."""
+
+    axis: Matrix
+    point: Matrix
+
+
+@dataclass(frozen=True)
+class DHForm:
+    convention: str  # "standard" or "modified"
+    a: sp.Expr
+    alpha: sp.Expr
+    d: sp.Expr
+    theta: sp.Expr  # for a prismatic joint θ is fixed and d is the offset of q
+
+
+@dataclass(frozen=True)
+class Motor:
+    """Actuator of a joint, mounted on the preceding link (Siciliano 7.3.2)."""
+
+    gear_ratio: sp.Expr
+    rotor_inertia: sp.Expr  # about the rotor axis
+    mass: sp.Expr
+
+
+@dataclass(frozen=True)
+class Link:
+    """The body moved by a joint; centre of mass and inertia in the joint frame."""
+
+    name: str
+    mass: sp.Expr
+    com: Matrix  # 3×1
+    inertia: Matrix  # 3×3 about the centre of mass
+
+
+@dataclass(frozen=True)
+class Joint:
+    name: str
+    type: str
+    q: sp.Symbol
+    qd: sp.Symbol
+    qdd: sp.Symbol
+    local: LocalForm  # canonical (written, or converted from dh/base)
+    base: BaseForm  # written, or derived from the local chain
+    dh: DHForm | None
+    link: Link
+    motor: Motor | None
+    given: tuple[str, ...]  # forms written in the file, in file order
+
+    @property
+    def revolute(self) -> bool:
+        return self.type == REVOLUTE
+
+
+@dataclass(frozen=True)
+class Model:
+    id: str
+    title: str
+    source: str
+    path: str
+    joints: tuple[Joint, ...]
+    parameters: tuple[sp.Symbol, ...]  # free symbols, in input order
+    values: tuple[tuple[sp.Symbol, sp.Expr], ...]  # named numeric parameters
+    gravity: Matrix  # 3×1 gravitational acceleration in the base frame
+    tool: Matrix = field(default_factory=lambda: Matrix(sp.eye(4)))  # end effector in frame n
+
+    @property
+    def dof(self) -> int:
+        return len(self.joints)
+
+    @property
+    def q(self) -> tuple[sp.Symbol, ...]:
+        return tuple(j.q for j in self.joints)
+
+    @property
+    def qd(self) -> tuple[sp.Symbol, ...]:
+        return tuple(j.qd for j in self.joints)
+
+    @property
+    def qdd(self) -> tuple[sp.Symbol, ...]:
+        return tuple(j.qdd for j in self.joints)
+
+    def value_map(self) -> dict[sp.Symbol, sp.Expr]:
+        return dict(self.values)
+
+
+def vanishes(expr) -> bool:
+    """Exact test that an expression (or matrix) is zero for all parameter values."""
+    entries = list(expr) if isinstance(expr, sp.MatrixBase) else [expr]
+    if all(sp.expand(e) == 0 for e in entries):
+        return True
+    try:
+        return trig_is_zero(sp.Matrix(entries))
+    except (ValueError, sp.PolynomialError):
+        return False
+
+
+def home_frames(locals_: tuple[LocalForm, ...]) -> list[sp.Matrix]:
+    """Pose of every joint frame in the base frame at the home pose (H_1 … H_n)."""
+    frames, H = [], sp.eye(4)
+    for lf in locals_:
+        H = H * lf.home
+        frames.append(H)
+    return frames
+
+
+def local_from_base(axis, point, previous_point) -> LocalForm:
+    """Frame j at home: base orientation, origin at the given point on the axis."""
+    return LocalForm(Matrix(axis), Matrix(sp.Matrix(point) - sp.Matrix(previous_point)),
+                     Matrix(sp.eye(3)), Matrix([1, 0, 0, 0]))
+
+
+def local_from_rotation(axis, xyz, rotation, quaternion) -> LocalForm:
+    return LocalForm(Matrix(axis), Matrix(xyz), Matrix(rotation), Matrix(quaternion))
+
+
+def dh_home(dh: DHForm) -> tuple[sp.Matrix, sp.Matrix]:
+    """Fixed part of one DH transform and its exact quaternion.
+
+    Modified: T = [Rx(α) Tx(a) Rz(θ0) Tz(d0)] · motion(q) about/along z_j.
+    Standard: T = motion(q) · [Rz(θ0) Tz(d0) Tx(a) Rx(α)] about/along z_{j−1}.
+    """
+    zq = quat.from_axis_angle((0, 0, 1), dh.theta)
+    xq = quat.from_axis_angle((1, 0, 0), dh.alpha)
+    if dh.convention == "modified":
+        return g.dh_modified(dh.alpha, dh.a, dh.theta, dh.d), quat.qmul(xq, zq)
+    return g.dh_standard(dh.theta, dh.d, dh.a, dh.alpha), quat.qmul(zq, xq)
+
+
+def axis_lines_agree(axis_a, point_a, axis_b, point_b, revolute: bool) -> bool:
+    """Same directed axis, and for a revolute joint the same line."""
+    axis_a, axis_b = sp.Matrix(axis_a), sp.Matrix(axis_b)
+    if not vanishes(axis_a - axis_b):
+        return False
+    if not revolute:
+        return True
+    return vanishes((sp.Matrix(point_a) - sp.Matrix(point_b)).cross(axis_b))
+

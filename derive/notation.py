@@ -1,0 +1,38 @@
+"""The thesis's notation for printed formulas: C1 = cos θ1, S12 = sin(θ1 + θ2), ….
+
+Chapter 3 abbreviates ``cos(theta_i)`` as ``Ci`` and ``sin(theta_i)`` as ``Si``
+(3.1, upper case) or ``ci``, ``s12`` (3.2, lower case).  These helpers rewrite
+SymPy expressions into that notation, so a reader can put our output side by
+side with the printed tables.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from .model import Model
+
+
+def trig_abbreviations(model: Model, lower: bool = False) -> dict[sp.Expr, sp.Symbol]:
+    """{cos(q_j): Cj, sin(q_j): Sj} and the same for sums of consecutive joints."""
+    c, s = ("c", "s") if lower else ("C", "S")
+    q = model.q
+    out: dict[sp.Expr, sp.Symbol] = {}
+    for i in range(len(q)):
+        for k in range(i, len(q)):
+            angle = sum(q[i:k + 1], sp.Integer(0))
+            tag = "".join(str(n + 1) for n in range(i, k + 1))
+            out[sp.cos(angle)] = sp.Symbol(f"{c}{tag}")
+            out[sp.sin(angle)] = sp.Symbol(f"{s}{tag}")
+    return out
+
+
+def thesis_text(expr: sp.Expr, model: Model, lower: bool = False) -> str:
+    """``expr`` printed with the thesis's Ci/Si abbreviations (exact, deterministic)."""
+    return sp.sstr(sp.sympify(expr).xreplace(trig_abbreviations(model, lower)))
+
+
+def matrix_entries(name: str, M: sp.Matrix, model: Model, lower: bool = False) -> list[tuple[str, str]]:
+    """[("Ke(1,1)", "…"), …]: 1-based labels as in the thesis tables."""
+    return [(f"{name}({i + 1},{j + 1})", thesis_text(M[i, j], model, lower))
+            for i in range(M.rows) for j in range(M.cols)]
