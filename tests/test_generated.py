@@ -1,0 +1,71 @@
+"""generated/ is product: reproducible by `make derive`, deterministic, written atomically."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from derive import generate as gen
+
+ROOT = Path(__file__).resolve().parents[1]
+GENERATED = ROOT / "generated"
+
+
+def _tree(folder: Path) -> dict[str, str]:
+    return {p.relative_to(folder).as_posix(): p.read_text(encoding="utf-8")
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.fixture(scope="module")
+def fresh() -> dict[str, str]:
+    return gen.products()
+
+
+def test_generated_folder_is_up_to_date(fresh):
+    """Fails when generated/ is stale: run `make derive` and commit the result."""
+    committed = _tree(GENERATED)
+    assert sorted(committed) == sorted(fresh), "generated/ has missing or extra files; run `make derive`"
+    stale = [name for name in fresh if committed[name] != fresh[name]]
+    assert not stale, f"stale generated files (run `make derive`): {stale}"
+
+
+def test_generation_is_deterministic_across_processes(tmp_path):
+    """Two runs with different hash seeds write byte-identical trees."""
+    outs = []
+    for seed in ("1", "2"):
+        out = tmp_path / f"run{seed}"
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        subprocess.run([sys.executable, "-m", "derive", "generate", "--out", str(out)],
+                       cwd=ROOT, env=env, check=True, capture_output=True)
+        outs.append({k: v.encode() for k, v in _tree(out).items()})
+    assert outs[0] == outs[1]
+
+
+def test_failure_midway_leaves_previous_tree_untouched(tmp_path, monkeypatch):
+    out = tmp_path / "generated"
+    gen.write_tree({"a/old.txt": "old\n"}, out)
+    before = _tree(out)
+    written = []
+    real_write = Path.write_text
+
+    def failing_write(self, *args, **kwargs):
+        written.append(self)
+        if len(written) == 2:
+            raise KeyboardInterrupt  # as if Ctrl-C arrived in the middle
+        return real_write(self, *args, **kwargs)
+
+    monkeypatch.setattr(Path, "write_text", failing_write)
+    with pytest.raises(KeyboardInterrupt):
+        gen.write_tree({"a/one.txt": "1\n", "b/two.txt": "2\n", "c/three.txt": "3\n"}, out)
+    monkeypatch.undo()
+    assert _tree(out) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["generated"], "staging folders left behind"
+
+
+def test_successful_write_replaces_whole_tree(tmp_path):
+    out = tmp_path / "generated"
+    gen.write_tree({"a/old.txt": "old\n"}, out)
+    gen.write_tree({"b/new.txt": "new\n"}, out)
+    assert _tree(out) == {"b/new.txt": "new\n"}
