@@ -52,7 +52,7 @@ def _substitutions(model: Model, text: str) -> dict[sp.Symbol, sp.Expr]:
     known = {s.name: s for s in model.parameters + model.q + model.qd + model.qdd}
     known.update({s.name: s for s, _ in model.values})
     out = {}
-    for item in filter(None, (t.strip() for t in text.split(","))):
+    for item in filter(None, (t.strip() for t in split_top_level(text))):
         name, sep, value = item.partition("=")
         if not sep or name.strip() not in known:
             raise UsageError(f"--at: {item!r}: expected NAME=EXPR with NAME one of {', '.join(known)}")
@@ -61,6 +61,20 @@ def _substitutions(model: Model, text: str) -> dict[sp.Symbol, sp.Expr]:
         except ExpressionError as exc:
             raise UsageError(str(exc)) from None
     return out
+
+
+def split_top_level(text: str) -> list[str]:
+    """Split at commas outside parentheses, so atan2(1, 1) stays one item."""
+    items, depth, current = [], 0, []
+    for ch in text:
+        depth += (ch == "(") - (ch == ")")
+        if ch == "," and depth == 0:
+            items.append("".join(current))
+            current = []
+        else:
+            current.append(ch)
+    items.append("".join(current))
+    return items
 
 
 def _print_matrix(name: str, M, model: Model, notation: str, subs) -> None:
@@ -114,7 +128,7 @@ def cmd_fk(args) -> int:
             elif args.method == "dh":
                 raise UsageError(f"{m.path}: model {m.id} has no DH table")
         elif method == "Kq":
-            names = [t.strip() for t in args.point.split(",")]
+            names = [t.strip() for t in split_top_level(args.point)]
             if len(names) != 3:
                 raise UsageError("--point: expected three comma-separated expressions")
             try:
@@ -162,3 +176,6 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted; nothing was changed", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `derive fk thesis_puma | head`
+        sys.stderr.close()
+        return 0

@@ -274,6 +274,8 @@ class _Builder:
             raise _Reject(f"cannot be computed ({type(exc).__name__})") from None
         if result.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
             raise _Reject("division by zero or undefined value")
+        if result.has(sp.I) or (result.is_number and result.is_extended_real is False):
+            raise _Reject("not a real value; every quantity of a model is real")
         if _bits(result) > MAX_BITS:
             raise _Reject(f"an intermediate number has more than {MAX_BITS} bits")
         return result

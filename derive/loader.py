@@ -8,12 +8,12 @@ which never evaluates text.  Every error names the file and the field.
 from __future__ import annotations
 
 import decimal
+from itertools import combinations
 import re
 import tomllib
 import warnings
 from pathlib import Path
 
-import numpy as np
 import sympy as sp
 
 from . import geometry as g
@@ -34,7 +34,7 @@ _TOP_KEYS = {"id", "title", "source", "parameters", "values", "gravity", "tool",
 _JOINT_KEYS = {"name", "type", "q", "qd", "qdd", "local", "base", "dh", "link", "motor"}
 _FORM_KEYS = {"local": {"axis", "xyz", "rpy"}, "base": {"axis", "point"},
               "dh": {"convention", "a", "alpha", "d", "theta"}}
-_LINK_KEYS = {"name", "mass", "com", "inertia"}
+_LINK_KEYS = {"name", "mass", "com", "inertia", "lumped"}
 _INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 _MOTOR_KEYS = {"gear_ratio", "rotor_inertia", "mass"}
 
@@ -95,10 +95,12 @@ class _Reader:
         except ExpressionError as exc:
             self.fail(where, str(exc))
 
-    def positive_or_symbolic(self, value, where: str) -> sp.Expr:
+    def positive_or_symbolic(self, value, where: str, allow_zero: bool = False) -> sp.Expr:
+        """A number that must be positive (or non-negative), or a symbolic expression."""
         e = self.expr(value, where)
-        if not e.free_symbols and not e.is_positive:
-            self.fail(where, f"must be positive, got {e}")
+        sign_ok = e.is_nonnegative if allow_zero else e.is_positive
+        if sign_ok is False or (not e.free_symbols and not sign_ok):
+            self.fail(where, f"must be {'non-negative' if allow_zero else 'positive'}, got {e}")
         return e
 
     def vector(self, value, where: str, n: int = 3) -> sp.Matrix:
@@ -138,10 +140,10 @@ class _Reader:
         axis = self.vector(value, where)
         if axis.free_symbols:
             self.fail(where, "a joint axis must be numeric (its length could not be checked)")
-        n2 = sp.nsimplify(sum(x**2 for x in axis))
+        n2 = sp.expand(sum(x**2 for x in axis))
         if n2 == 0:
             self.fail(where, "zero-length axis")
-        if n2 != 1:
+        if not vanishes(n2 - 1):
             warnings.warn(f"{self.path}: {where}: axis {list(axis)} normalised to unit length", stacklevel=2)
             axis = axis / sp.sqrt(n2)
         return axis
@@ -238,26 +240,31 @@ class _Reader:
         if data is None:
             return Link(default_name, sp.Integer(0), Matrix.zeros(3, 1), Matrix.zeros(3, 3))
         self.table(data, where, _LINK_KEYS, ("mass",))
-        mass = self.positive_or_symbolic(data["mass"], f"{where}.mass")
+        lumped = data.get("lumped", False)
+        if not isinstance(lumped, bool):
+            self.fail(f"{where}.lumped", f"expected true or false, got {lumped!r}")
+        mass = self.positive_or_symbolic(data["mass"], f"{where}.mass", allow_zero=lumped)
         com = self.vector(data.get("com", [0, 0, 0]), f"{where}.com")
         inertia_data = self.table(data.get("inertia", {}), f"{where}.inertia", set(_INERTIA_KEYS))
         ixx, iyy, izz, ixy, ixz, iyz = (self.expr(inertia_data.get(k, 0), f"{where}.inertia.{k}")
                                         for k in _INERTIA_KEYS)
         inertia = sp.Matrix([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        self.check_inertia(inertia, f"{where}.inertia")
+        self.check_inertia(inertia, f"{where}.inertia", lumped)
         name = self.string(data.get("name", default_name), f"{where}.name")
         return Link(name, mass, Matrix(com), Matrix(inertia))
 
-    def check_inertia(self, inertia: sp.Matrix, where: str):
+    def check_inertia(self, inertia: sp.Matrix, where: str, lumped: bool):
+        """Numeric inertias must be physical: positive semi-definite, and (unless
+        lumped) principal moments obeying the triangle inequality, which is the
+        same as ½ tr(I)·1 − I (the body's second moment of mass) being PSD.
+        Checked exactly, through principal minors of the exact matrix."""
         if inertia.free_symbols:
             return  # symbolic inertial parameters are the user's to choose
-        moments = np.linalg.eigvalsh(np.array(inertia.evalf(), dtype=float))
-        scale = max(1.0, float(np.max(np.abs(moments))))
-        if moments[0] < -1e-12 * scale:
-            self.fail(where, f"inertia tensor is not positive semi-definite (principal moments {moments.tolist()})")
-        a, b, c = moments
-        if a + b < c - 1e-12 * scale:
-            self.fail(where, f"principal moments {moments.tolist()} violate the triangle inequality")
+        if not _psd(inertia):
+            self.fail(where, f"inertia tensor {inertia.tolist()} is not positive semi-definite")
+        if not lumped and not _psd(inertia.trace() / 2 * sp.eye(3) - inertia):
+            self.fail(where, f"principal moments of {inertia.tolist()} violate the triangle inequality "
+                      "(a real body has I1 + I2 >= I3); set lumped = true for lumped joint-axis data")
 
     def motor(self, data, where: str) -> Motor:
         self.table(data, where, _MOTOR_KEYS, ("gear_ratio", "rotor_inertia"))
@@ -288,6 +295,12 @@ class _Reader:
                 missing = raw[having.index(False)]
                 self.fail(missing["where"], f"form {form!r} is given for some joints but not this one; "
                           "a form must be given for every joint or for none")
+        if "dh" in raw[0]:
+            first = raw[0]["dh"].convention
+            for r in raw:
+                if r["dh"].convention != first:
+                    self.fail(f"{r['where']}.dh.convention", f"{r['dh'].convention!r} differs from "
+                              f"joint 0's {first!r}; all joints must use the same DH convention")
         canonical = next(f for f in FORMS if form_on_all(raw, f))
         links = [r["link"] for r in raw]
         if canonical == "local":
@@ -317,8 +330,6 @@ class _Reader:
 
     def from_dh(self, raw, links, tool):
         conventions = {r["dh"].convention for r in raw}
-        if len(conventions) > 1:
-            self.fail("joints", "all joints must use the same DH convention")
         fixed = [dh_home(r["dh"]) for r in raw]
         z = Matrix([0, 0, 1])
         if conventions == {"modified"}:
@@ -348,6 +359,20 @@ class _Reader:
                           f"{list(point)} vs {list(joint.base.axis)} through {list(joint.base.point)}")
             if standard:
                 H = H * F
+
+
+def _psd(A: sp.Matrix) -> bool:
+    """Exact test: every principal minor of the symmetric matrix is non-negative."""
+    n = A.rows
+    for size in range(1, n + 1):
+        for rows in combinations(range(n), size):
+            minor = A.extract(list(rows), list(rows)).det()
+            negative = minor.is_negative
+            if negative is None:  # an exact number SymPy cannot sign symbolically
+                negative = bool(minor.evalf(50) < 0)
+            if negative:
+                return False
+    return True
 
 
 def form_on_all(raw: list[dict], form: str) -> bool:

@@ -1,0 +1,207 @@
+"""The command line as a user runs it: `python -m derive ...` in a fresh process.
+
+Every process costs about a second (SymPy import), so each command is run
+once per module and its result shared by the tests that read it.
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import sympy as sp
+
+from derive.expr import parse_expression, symbol
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = ["siciliano_planar2", "thesis_planar2", "thesis_puma"]
+# the worked example of thesis 3.1: theta = (pi/2, pi/2, 0, -pi/2, pi/2, pi/2)
+EXAMPLE = "theta1=pi/2,theta2=pi/2,theta3=0,theta4=-pi/2,theta5=pi/2,theta6=pi/2"
+D3, L2, D4 = symbol("D3"), symbol("L2"), symbol("D4")
+
+
+def derive(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "derive", *map(str, args)],
+                          capture_output=True, text=True, cwd=ROOT, timeout=120)
+
+
+def entries(stdout: str) -> dict[str, str]:
+    """'  KL(1,4) = D4 + L2' lines → {'KL(1,4)': 'D4 + L2'} (last section wins)."""
+    out = {}
+    for line in stdout.splitlines():
+        label, sep, text = line.strip().partition(" = ")
+        if sep:
+            out[label] = text
+    return out
+
+
+def value(text: str) -> sp.Expr:
+    """Printed expression → SymPy, through the safe parser (never eval)."""
+    return parse_expression(text, allow_unknown=True)
+
+
+def same(text: str, expected) -> bool:
+    return sp.simplify(value(text) - expected) == 0
+
+
+def one_error_line(result: subprocess.CompletedProcess) -> str:
+    assert result.returncode == 2, result
+    assert "Traceback" not in result.stderr, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+    return lines[0]
+
+
+@pytest.fixture(scope="module")
+def bad_model(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("models") / "bad_arm.toml"
+    path.write_text('id = "bad_arm"\n\n[[joints]]\nname = "J1"\ntype = "revolute"\n'
+                    'local = { axis = [0, 0, 1] }\n\n[[joints]]\nname = "J2"\ntype = "revolute"\n'
+                    'local = { axis = [0, 0, 0], xyz = [1, 0, 0] }\n', encoding="utf-8")
+    return path
+
+
+# --------------------------------------------------------------------------
+# listing
+
+
+def test_help_lists_the_commands():
+    result = derive("--help")
+    assert result.returncode == 0, result.stderr
+    for command in ("models", "show", "fk", "generate"):
+        assert re.search(rf"^\s+{command}\s", result.stdout, re.M), result.stdout
+    assert "--debug" in result.stdout
+
+
+def test_models_lists_the_shipped_models():
+    result = derive("models")
+    assert result.returncode == 0, result.stderr
+    ids = [line.split()[0] for line in result.stdout.splitlines() if line.strip()]
+    assert ids == SHIPPED
+    assert "6 DOF" in result.stdout
+
+
+def test_show_thesis_puma():
+    result = derive("show", "thesis_puma")
+    assert result.returncode == 0, result.stderr
+    assert "parameters: D3, d3, L2, D4" in result.stdout
+    joints = re.findall(r"^\s+(\d)\. (J\d) \(revolute, q=(theta\d)", result.stdout, re.M)
+    assert joints == [(str(n), f"J{n}", f"theta{n}") for n in range(1, 7)]
+
+
+# --------------------------------------------------------------------------
+# forward kinematics
+
+
+@pytest.fixture(scope="module")
+def fk_all() -> subprocess.CompletedProcess:
+    return derive("fk", "thesis_puma")
+
+
+def test_fk_prints_the_thesis_sections(fk_all):
+    assert fk_all.returncode == 0, fk_all.stderr
+    out = fk_all.stdout
+    for section in ("Ke:", "KL:", "Kq:"):
+        assert re.search(rf"^{section}", out, re.M), section
+    labels = [line.split(" = ")[0].strip() for line in out.splitlines() if " = " in line]
+    assert [f"Ke({i},{j})" for i in range(1, 5) for j in range(1, 5)] == labels[:16]
+    assert "KL(1,1)" in labels and "KL(4,4)" in labels
+    assert {"x'", "y'", "z'", "q0", "qx", "qy", "qz"} <= set(labels)
+
+
+def test_fk_uses_the_thesis_notation(fk_all):
+    printed = entries(fk_all.stdout)
+    ke = " ".join(v for k, v in printed.items() if k.startswith("Ke("))
+    assert re.search(r"\bC1\b", ke) and re.search(r"\bS1\b", ke)
+    assert "cos(theta1)" not in ke and "sin(theta1)" not in ke
+    assert printed["Ke(4,4)"] == "1" and printed["Ke(4,1)"] == "0"
+    # Ke(3,3) = cos(theta2 + theta3) cos(theta5) - cos(theta4) sin(theta2 + theta3) sin(theta5)
+    C = {k: sp.Symbol(f"C{k}", real=True) for k in range(1, 7)}
+    S = {k: sp.Symbol(f"S{k}", real=True) for k in range(1, 7)}
+    expected = C[5] * (C[2] * C[3] - S[2] * S[3]) - C[4] * S[5] * (C[2] * S[3] + C[3] * S[2])
+    assert same(printed["Ke(3,3)"], expected)
+
+
+def test_fk_kl_at_the_worked_example():
+    result = derive("fk", "thesis_puma", "--method", "Kl", "--at", EXAMPLE)
+    assert result.returncode == 0, result.stderr
+    printed = entries(result.stdout)
+    assert "Ke(1,1)" not in printed and "x'" not in printed
+    assert same(printed["KL(1,4)"], D4 + L2)
+    assert same(printed["KL(2,4)"], D3)
+    assert same(printed["KL(3,4)"], 0)
+    rotation = sp.Matrix(3, 3, [value(printed[f"KL({i},{j})"]) for i in range(1, 4) for j in range(1, 4)])
+    assert rotation == sp.Matrix([[1, 0, 0], [0, 0, -1], [0, 1, 0]])
+
+
+def test_fk_kq_point_at_the_worked_example():
+    result = derive("fk", "thesis_puma", "--method", "Kq", "--point=-D3,0,0", "--at", EXAMPLE)
+    assert result.returncode == 0, result.stderr
+    printed = entries(result.stdout)
+    point = [printed["x'"], printed["y'"], printed["z'"]]
+    assert all(same(text, e) for text, e in zip(point, (-D3 + D4 + L2, D3, 0))), point
+    assert "KL(1,1)" not in printed
+    # the total rotation is a quarter turn about x: [sqrt(2)/2, (sqrt(2)/2, 0, 0)]
+    h = sp.sqrt(2) / 2
+    assert all(same(printed[k], e) for k, e in zip(("q0", "qx", "qy", "qz"), (h, h, 0, 0)))
+
+
+def test_fk_at_accepts_atan2():
+    result = derive("fk", "thesis_planar2", "--method", "Kl", "--at", "theta1=atan2(1, 1),theta2=0")
+    assert result.returncode == 0, result.stderr
+    assert same(entries(result.stdout)["KL(1,1)"], sp.sqrt(2) / 2)
+
+
+# --------------------------------------------------------------------------
+# errors: one line naming file and field, exit status 2
+
+
+def test_show_bad_model_file(bad_model):
+    result = derive("show", bad_model)
+    line = one_error_line(result)
+    assert str(bad_model) in line
+    assert "joints[1] (J2).local.axis" in line and "zero-length" in line
+    assert result.stdout == ""
+
+
+def test_debug_shows_the_traceback(bad_model):
+    result = derive("--debug", "show", bad_model)
+    assert result.returncode != 0
+    assert "Traceback" in result.stderr and "ModelError" in result.stderr
+    assert "joints[1] (J2).local.axis" in result.stderr
+
+
+def test_show_unknown_model():
+    line = one_error_line(derive("show", "no_such_model"))
+    assert "no_such_model" in line
+    assert all(model_id in line for model_id in SHIPPED)
+
+
+def test_fk_at_unknown_name():
+    line = one_error_line(derive("fk", "thesis_puma", "--at", "bogus=1"))
+    assert "bogus" in line and "theta1" in line
+
+
+def test_fk_at_hostile_expression():
+    line = one_error_line(derive("fk", "thesis_puma", "--at", "theta1=__import__('os')"))
+    assert "--at theta1" in line and "__import__" in line
+
+
+# --------------------------------------------------------------------------
+# generate
+
+
+def test_generate_writes_the_reports(tmp_path):
+    out = tmp_path / "generated"
+    result = derive("generate", "--out", out)
+    assert result.returncode == 0, result.stderr
+    files = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
+    assert files == [f"{model_id}/kinematics.md" for model_id in SHIPPED]
+    report = (out / "thesis_puma" / "kinematics.md").read_text(encoding="utf-8")
+    assert report.startswith("# thesis_puma") and "Ke(1,1)" in report and "KL(1,4)" in report
+    assert "derive/models/thesis_puma.toml" in report
+    assert "wrote 3 files" in result.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["generated"]  # no staging left behind
