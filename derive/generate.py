@@ -15,17 +15,22 @@ from collections.abc import Callable
 from pathlib import Path
 
 from .loader import available_models, load_model
-from .report import kinematics_report
+from .report import dynamics_report, kinematics_report
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
+CLOSED_FORM_DOF = 2  # arms small enough for a readable printed τ
 
 
 def products(progress: Callable[[str], None] = lambda _: None) -> dict[str, str]:
     """Relative path → file text, for every generated file."""
     out: dict[str, str] = {}
     for model_id, path in available_models().items():
+        model = load_model(path)
         progress(f"{model_id}: kinematics")
-        out[f"{model_id}/kinematics.md"] = kinematics_report(load_model(path), REPO_ROOT)
+        out[f"{model_id}/kinematics.md"] = kinematics_report(model, REPO_ROOT)
+        if model.dof <= CLOSED_FORM_DOF and any(j.link.mass != 0 for j in model.joints):
+            progress(f"{model_id}: dynamics in closed form")
+            out[f"{model_id}/dynamics.md"] = dynamics_report(model, REPO_ROOT)
     return dict(sorted(out.items()))
 
 

@@ -7,6 +7,7 @@ which never evaluates text.  Every error names the file and the field.
 
 from __future__ import annotations
 
+import dataclasses
 import decimal
 from itertools import combinations
 import re
@@ -238,7 +239,7 @@ class _Reader:
 
     def link(self, data, where: str, default_name: str) -> Link:
         if data is None:
-            return Link(default_name, sp.Integer(0), Matrix.zeros(3, 1), Matrix.zeros(3, 3))
+            return Link.from_com(default_name, sp.Integer(0), sp.zeros(3, 1), sp.zeros(3, 3))
         self.table(data, where, _LINK_KEYS, ("mass",))
         lumped = data.get("lumped", False)
         if not isinstance(lumped, bool):
@@ -251,7 +252,7 @@ class _Reader:
         inertia = sp.Matrix([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
         self.check_inertia(inertia, f"{where}.inertia", lumped)
         name = self.string(data.get("name", default_name), f"{where}.name")
-        return Link(name, mass, Matrix(com), Matrix(inertia))
+        return Link.from_com(name, mass, com, inertia)
 
     def check_inertia(self, inertia: sp.Matrix, where: str, lumped: bool):
         """Numeric inertias must be physical: positive semi-definite, and (unless
@@ -336,14 +337,12 @@ class _Reader:
             locals_ = [LocalForm(z, Matrix(F[:3, 3]), Matrix(F[:3, :3]), Matrix(qf)) for F, qf in fixed]
             return locals_, links, tool
         # Standard DH moves joint j about z_{j-1}: joint frame j is DH frame j-1
-        # turned by q_j, and DH frame j is joint frame j times the fixed part F_j.
+        # turned by q_j, and DH frame j (where link data are given) is joint
+        # frame j times the fixed part F_j.
         previous = [(sp.eye(4), sp.Matrix([1, 0, 0, 0]))] + fixed[:-1]
         locals_ = [LocalForm(z, Matrix(F[:3, 3]), Matrix(F[:3, :3]), Matrix(qf)) for F, qf in previous]
-        moved = []
-        for link, (F, _) in zip(links, fixed):
-            R, p = F[:3, :3], F[:3, 3]
-            moved.append(Link(link.name, link.mass, Matrix(R * link.com + p), Matrix(R * link.inertia * R.T)))
-        return locals_, moved, fixed[-1][0] * tool
+        placed = [dataclasses.replace(link, frame=Matrix(F)) for link, (F, _) in zip(links, fixed)]
+        return locals_, placed, fixed[-1][0] * tool
 
     def check_dh(self, raw, joints):
         """Each DH joint axis must be the same line as in the canonical chain."""

@@ -18,6 +18,7 @@ chain (for standard DH, in DH frame j as written, converted on load).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -85,12 +86,31 @@ class Motor:
 
 @dataclass(frozen=True)
 class Link:
-    """The body moved by a joint; centre of mass and inertia in the joint frame."""
+    """The body moved by a joint, in the joint frame.
+
+    The dynamics use the ten standard inertial parameters, linear in every
+    formula: ``mass``, ``first_moment`` = m·c and ``inertia_origin``, the inertia
+    tensor about the origin of the parameter frame (I_c − m[c]²).  All are
+    expressed in ``frame``, the pose of the parameter frame in the joint frame:
+    the identity, except for standard DH, where the published tables give link
+    data in DH frame j.  ``com`` and ``inertia`` (about the centre of mass) are
+    kept as written; they are ``None`` for a link whose ten parameters are symbols.
+    """
 
     name: str
     mass: sp.Expr
-    com: Matrix  # 3×1
-    inertia: Matrix  # 3×3 about the centre of mass
+    first_moment: Matrix  # 3×1, m·c
+    inertia_origin: Matrix  # 3×3 about the joint frame origin
+    com: Matrix | None = None  # 3×1
+    inertia: Matrix | None = None  # 3×3 about the centre of mass
+    frame: Matrix = field(default_factory=lambda: Matrix(sp.eye(4)))  # parameter frame in the joint frame
+
+    @classmethod
+    def from_com(cls, name: str, mass, com, inertia) -> "Link":
+        com, inertia = sp.Matrix(com), sp.Matrix(inertia)
+        K = g.skew(com)
+        return cls(name, sp.sympify(mass), Matrix(mass * com), Matrix(inertia - mass * K * K),
+                   Matrix(com), Matrix(inertia))
 
 
 @dataclass(frozen=True)
@@ -196,3 +216,64 @@ def axis_lines_agree(axis_a, point_a, axis_b, point_b, revolute: bool) -> bool:
         return True
     return vanishes((sp.Matrix(point_a) - sp.Matrix(point_b)).cross(axis_b))
 
+
+def substitute(obj, mapping: dict):
+    """``obj`` (a Model or any part of it) with symbols replaced, e.g. numeric values."""
+    if isinstance(obj, (sp.Basic, sp.MatrixBase)):
+        out = obj.xreplace(mapping)
+        return Matrix(out) if isinstance(obj, sp.MatrixBase) else out
+    if isinstance(obj, tuple):
+        return tuple(substitute(x, mapping) for x in obj)
+    if dataclasses.is_dataclass(obj):
+        return dataclasses.replace(obj, **{f.name: substitute(getattr(obj, f.name), mapping)
+                                           for f in dataclasses.fields(obj)})
+    return obj
+
+
+def numeric(model: Model, keep=()) -> Model:
+    """The model with its named values substituted (constants folded before derivation).
+
+    Values of the symbols in ``keep`` stay symbolic and become parameters.
+    """
+    keep = set(keep)
+    values = {s: v for s, v in model.values if s not in keep}
+    kept = tuple((s, v) for s, v in model.values if s in keep)
+    return dataclasses.replace(substitute(model, values), values=kept)
+
+
+INERTIAL_NAMES = ("Ixx", "Ixy", "Ixz", "Iyy", "Iyz", "Izz", "mx", "my", "mz", "m")
+
+
+def inertial_symbols(model: Model) -> tuple[sp.Symbol, ...]:
+    """The 10 n standard inertial parameters, link by link: Ixx1 … Izz1, mx1, my1, mz1, m1, …
+
+    Inertia about the origin of the link's parameter frame, first moment m·c.
+    """
+    return tuple(sp.Symbol(f"{name}{j}", real=True) for j in range(1, model.dof + 1) for name in INERTIAL_NAMES)
+
+
+def symbolic_inertia(model: Model) -> Model:
+    """The same robot with every link's ten inertial parameters as symbols.
+
+    The symbols (see :func:`inertial_symbols`) are appended to the parameters;
+    their numeric values, computed from the model's links, join the named
+    values, so ``numeric`` of the result is the original robot again.
+    """
+    syms = inertial_symbols(model)
+    taken = {s.name for s in model.parameters} | {s.name for s, _ in model.values}
+    clash = sorted(taken & {s.name for s in syms})
+    if clash:
+        raise ValueError(f"model {model.id}: names {clash} are taken; cannot add inertial parameters")
+    joints, values = [], []
+    for j, joint in enumerate(model.joints):
+        Ixx, Ixy, Ixz, Iyy, Iyz, Izz, mx, my, mz, m = syms[10 * j:10 * j + 10]
+        link = joint.link
+        I, h = link.inertia_origin, link.first_moment
+        values += [(Ixx, I[0, 0]), (Ixy, I[0, 1]), (Ixz, I[0, 2]), (Iyy, I[1, 1]), (Iyz, I[1, 2]),
+                   (Izz, I[2, 2]), (mx, h[0]), (my, h[1]), (mz, h[2]), (m, link.mass)]
+        new_link = dataclasses.replace(
+            link, mass=m, first_moment=Matrix([mx, my, mz]),
+            inertia_origin=Matrix([[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]]), com=None, inertia=None)
+        joints.append(dataclasses.replace(joint, link=new_link))
+    return dataclasses.replace(model, joints=tuple(joints), parameters=model.parameters + syms,
+                               values=model.values + tuple(values))

@@ -45,3 +45,33 @@ def kinematics_report(model: Model, repo_root: Path) -> str:
                 ", ".join(q.name for q in model.q) + ".")
     return render("kinematics.md.j2", model=model, model_file=model_file, joints=joints,
                   sections=sections, notation=notation)
+
+
+def dynamics_report(model: Model, repo_root: Path) -> str:
+    """τ_i and the joint forces of a small arm, grouped and in the thesis's notation."""
+    from .dynamics import forces, tau
+    from .notation import grouped, thesis_dynamics_text
+
+    def entries(prefix: str, motors: bool):
+        taus = tau(model, motors=motors)
+        rows = [(f"{prefix}{i + 1}", thesis_dynamics_text(grouped(t, model), model)) for i, t in enumerate(taus)]
+        return rows
+
+    sections = [dict(title="Joint torques τ (links only)", text="τ_i = S_iᵀ F_i.", entries=entries("τ", False))]
+    if any(j.motor is not None for j in model.joints):
+        sections.append(dict(title="Joint-side torques with motors (Siciliano 7.3.2)",
+                             text="Rotor j on link j − 1 at joint j, gear ratio kr_j, rotor inertia Im_j, "
+                                  "motor mass mm_j.", entries=entries("τ", True)))
+    rows = []
+    for i, F in enumerate(forces(model, motors=False), start=1):
+        for axis, k in (("x", 3), ("y", 4), ("z", 5)):
+            if F[k] != 0:
+                rows.append((f"f{i}{axis}", thesis_dynamics_text(grouped(F[k], model), model)))
+    sections.append(dict(title="Joint forces (links only)", text="Force parts of F_i in frame i.", entries=rows))
+    model_file = Path(model.path).resolve().relative_to(repo_root.resolve()).as_posix()
+    names = ", ".join(f"{q.name}, {qd.name}, {qdd.name}" for q, qd, qdd in zip(model.q, model.qd, model.qdd))
+    notation = (f"ci = cos θi, s12 = sin(θ1 + θ2), …; joint variables, velocities, accelerations: {names} "
+                "(printed θ, ω, ε).")
+    if model.values:
+        notation += " Values: " + ", ".join(f"{s.name} = {v}" for s, v in model.values) + "."
+    return render("dynamics.md.j2", model=model, model_file=model_file, sections=sections, notation=notation)

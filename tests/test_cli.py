@@ -17,7 +17,7 @@ import sympy as sp
 from derive.expr import parse_expression, symbol
 
 ROOT = Path(__file__).resolve().parents[1]
-SHIPPED = ["siciliano_planar2", "thesis_planar2", "thesis_puma"]
+SHIPPED = ["puma560", "siciliano_planar2", "thesis_planar2", "thesis_puma"]
 # the worked example of thesis 3.1: theta = (pi/2, pi/2, 0, -pi/2, pi/2, pi/2)
 EXAMPLE = "theta1=pi/2,theta2=pi/2,theta3=0,theta4=-pi/2,theta5=pi/2,theta6=pi/2"
 D3, L2, D4 = symbol("D3"), symbol("L2"), symbol("D4")
@@ -199,9 +199,10 @@ def test_generate_writes_the_reports(tmp_path):
     result = derive("generate", "--out", out)
     assert result.returncode == 0, result.stderr
     files = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
-    assert files == [f"{model_id}/kinematics.md" for model_id in SHIPPED]
+    assert {f"{model_id}/kinematics.md" for model_id in SHIPPED} <= set(files)
+    assert {"thesis_planar2/dynamics.md", "siciliano_planar2/dynamics.md"} <= set(files)
     report = (out / "thesis_puma" / "kinematics.md").read_text(encoding="utf-8")
     assert report.startswith("# thesis_puma") and "Ke(1,1)" in report and "KL(1,4)" in report
     assert "derive/models/thesis_puma.toml" in report
-    assert "wrote 3 files" in result.stderr
+    assert f"wrote {len(files)} files" in result.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["generated"]  # no staging left behind

@@ -22,7 +22,7 @@ from derive.loader import (MAX_DOF, MAX_FILE_BYTES, available_models, load, load
 from derive.model import ModelError, home_frames
 
 PATH = "models/test_arm.toml"
-SHIPPED = ["siciliano_planar2", "thesis_planar2", "thesis_puma"]
+SHIPPED = ["puma560", "siciliano_planar2", "thesis_planar2", "thesis_puma"]
 
 # Two revolute joints about z, the second 1 along x of the first: the smallest
 # chain that every variation below changes in one place.
@@ -534,21 +534,25 @@ def test_base_form_only_gives_identity_local_frames():
     assert all(j.given == ("base",) for j in m.joints)
 
 
-def test_standard_dh_moves_link_data_into_the_joint_frame():
+def test_standard_dh_link_data_stay_in_the_dh_frame():
     # DH frame 1 = Tx(1) Rx(pi/2) in joint frame 1: y -> z, z -> -y
     text = doc('dh = { convention = "standard", a = 1, alpha = "pi/2" }\n'
                'link = { mass = 1, com = [0, 0, 1], inertia = { ixx = 1, iyy = 2, izz = 3 } }')
     link = load_model_text(text, PATH).joints[0].link
-    assert link.com == vec(1, -1, 0)
-    assert link.inertia == sp.diag(1, 3, 2)
+    assert link.com == vec(0, 0, 1) and link.inertia == sp.diag(1, 2, 3)
+    F = link.frame
+    assert (F * sp.Matrix([0, 0, 1, 1]))[:3, 0] == vec(1, -1, 0)
+    assert F[:3, :3] * link.inertia * F[:3, :3].T == sp.diag(1, 3, 2)
 
 
 def test_standard_dh_siciliano_centre_of_mass():
     m = load("siciliano_planar2")
     a1, a2 = symbol("a1"), symbol("a2")
     # written as (a1 - L1, 0, 0) in DH frame 1, which sits L1 along x of joint frame 1
-    assert m.joints[0].link.com == sp.Matrix([a1, 0, 0])
-    assert m.joints[1].link.com == sp.Matrix([a2, 0, 0])
+    L1, L2 = symbol("L1"), symbol("L2")
+    for link, a, L in ((m.joints[0].link, a1, L1), (m.joints[1].link, a2, L2)):
+        assert link.com == sp.Matrix([a - L, 0, 0])
+        assert sp.expand((link.frame * sp.Matrix([a - L, 0, 0, 1]))[:3, 0]) == sp.Matrix([a, 0, 0])
     assert m.joints[0].link.inertia == sp.diag(0, symbol("Izz1"), symbol("Izz1"))
     assert m.joints[0].local.xyz == vec(0, 0, 0)
     assert m.joints[1].local.xyz == sp.Matrix([symbol("L1"), 0, 0])

@@ -1,0 +1,81 @@
+"""Closed-form dynamics τ = M(q) q̈ + C(q, q̇) q̇ + G(q) from the Newton–Euler recursion.
+
+``M`` column j is the recursion at (q, 0, e_j) without gravity, ``G`` the
+recursion at (q, 0, 0) — the τ itself with q̇ = q̈ = 0, not a modified
+model — and ``C`` is the matrix of Christoffel symbols of the first kind of M
+(thesis 2.3.3 (5), with the sign of its last term corrected):
+Γ_ijk = ½ (∂M_kj/∂q_i + ∂M_ki/∂q_j − ∂M_ij/∂q_k), C_kj = Σ_i Γ_ijk q̇_i.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from .model import Model
+from .program import Program
+from .rnea import Chain, newton_euler, rnea
+
+
+def tau(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
+    """Joint-side torques/forces for the model's symbols q, q̇, q̈."""
+    return rnea(model, motors=motors, program=program).tau
+
+
+def forces(model: Model, motors: bool = True) -> tuple[sp.Matrix, ...]:
+    """Joint wrenches F_i (moment, force) of link i − 1 on link i, in frame i."""
+    return rnea(model, motors=motors).F
+
+
+def gravity_vector(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
+    """G(q) = τ(q, 0, 0)."""
+    zero = [0] * model.dof
+    return rnea(model, qd=zero, qdd=zero, motors=motors, program=program).tau
+
+
+def mass_matrix(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
+    """M(q), column by column from the recursion with unit accelerations and no gravity."""
+    n, zero = model.dof, [0] * model.dof
+    chain = Chain.of(model, motors=motors)
+    columns = [newton_euler(chain, qd=zero, qdd=_unit(n, j), gravity=(0, 0, 0), program=program).tau
+               for j in range(n)]
+    # Both triangles come from the recursion; their equality is tested, not imposed.
+    return sp.Matrix.hstack(*columns)
+
+
+def christoffel(M: sp.Matrix, q) -> list[list[list[sp.Expr]]]:
+    """Γ[i][j][k] = ½ (∂M_kj/∂q_i + ∂M_ki/∂q_j − ∂M_ij/∂q_k)."""
+    n = len(q)
+    dM = [M.diff(qk) for qk in q]
+    return [[[(dM[i][k, j] + dM[j][k, i] - dM[k][i, j]) / 2 for k in range(n)] for j in range(n)]
+            for i in range(n)]
+
+
+def coriolis_matrix(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
+    """The Christoffel C(q, q̇): C q̇ is the Coriolis/centrifugal torque, Ṁ − 2C is skew.
+
+    The velocity torque h(q̇) = τ(q, q̇, 0) without gravity is a quadratic form,
+    h_k = Σ_ij Γ_ijk q̇_i q̇_j with Γ symmetric in i, j, so column j of C is its
+    polarisation Γ(q̇, e_j) = ½ (B(q̇, e_j) + B(e_j, q̇)), where B is the
+    bilinear Newton–Euler recursion.  That is the matrix of the Christoffel
+    symbols, obtained without differentiating M (see ``christoffel_coriolis``).
+    """
+    n, zero = model.dof, [0] * model.dof
+    chain = Chain.of(model, motors=motors)
+    columns = []
+    for j in range(n):
+        e = _unit(n, j)
+        left = newton_euler(chain, qd=model.qd, qd_right=e, qdd=zero, gravity=(0, 0, 0), program=program)
+        right = newton_euler(chain, qd=e, qd_right=model.qd, qdd=zero, gravity=(0, 0, 0), program=program)
+        columns.append((left.tau + right.tau) / 2)
+    return sp.Matrix.hstack(*columns)
+
+
+def _unit(n: int, j: int) -> list[int]:
+    return [int(i == j) for i in range(n)]
+
+
+def christoffel_coriolis(M: sp.Matrix, q, qd) -> sp.Matrix:
+    """C_kj = Σ_i Γ_ijk q̇_i straight from the definition (thesis 2.3.3 (5), corrected)."""
+    n = len(q)
+    G = christoffel(M, q)
+    return sp.Matrix(n, n, lambda k, j: sum((G[i][j][k] * qd[i] for i in range(n)), sp.Integer(0)))

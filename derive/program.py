@@ -1,0 +1,73 @@
+"""Straight-line programs: a derivation's intermediate quantities as named values.
+
+A recursion such as Newton–Euler builds each quantity (V_i, V̇_i, F_i) from the
+previous ones.  Written out as one closed expression per output, the sharing
+is lost and the expressions grow with every link; recorded as assignments
+``x12 = …`` they stay small, derive in a fraction of the time, and seed common
+subexpression elimination.  ``inline`` recovers the closed forms.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+
+class Program:
+    """Collects ``symbol = expression`` assignments in dependency order."""
+
+    def __init__(self, prefix: str = "x"):
+        self.prefix = prefix
+        self.assignments: list[tuple[sp.Symbol, sp.Expr]] = []
+
+    def let(self, expr: sp.Expr) -> sp.Expr:
+        """A new named value for ``expr``, or ``expr`` itself when naming saves nothing."""
+        expr = sp.sympify(expr)
+        if _trivial(expr):
+            return expr
+        s = sp.Symbol(f"{self.prefix}{len(self.assignments)}", real=True)
+        self.assignments.append((s, expr))
+        return s
+
+    def let_matrix(self, M: sp.Matrix) -> sp.Matrix:
+        return sp.Matrix(M).applyfunc(self.let)
+
+    def needed(self, expr) -> list[tuple[sp.Symbol, sp.Expr]]:
+        """The assignments ``expr`` depends on, directly or not, in program order."""
+        wanted = set(_free_symbols(expr))
+        out = []
+        for s, e in reversed(self.assignments):
+            if s in wanted:
+                out.append((s, e))
+                wanted |= e.free_symbols
+        return out[::-1]
+
+    def inline(self, expr):
+        """``expr`` with every recorded name replaced by its closed form."""
+        closed: dict[sp.Symbol, sp.Expr] = {}
+        for s, e in self.assignments:
+            closed[s] = e.xreplace(closed)
+        return expr.xreplace(closed)
+
+
+def _trivial(expr: sp.Expr) -> bool:
+    if expr.is_Atom:
+        return True
+    if isinstance(expr, (sp.sin, sp.cos)) and expr.args[0].is_Atom:
+        return True
+    coeff, rest = expr.as_coeff_Mul()
+    return coeff != 1 and rest.is_Atom
+
+
+def lambdify(program: Program, args, expr, modules="numpy"):
+    """A numeric function of ``expr`` that evaluates the program's assignments first.
+
+    The outputs keep the program's structure (no expansion into closed forms),
+    which is what makes large recursions cheap to evaluate.
+    """
+    return sp.lambdify(args, expr, modules, cse=lambda exprs: (program.needed(exprs), exprs))
+
+
+def _free_symbols(expr) -> set:
+    if isinstance(expr, (list, tuple)):
+        return set().union(*(_free_symbols(e) for e in expr)) if expr else set()
+    return sp.sympify(expr).free_symbols
