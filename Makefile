@@ -22,5 +22,8 @@ derive: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q
 
+bench: $(STAMP)
+	$(PY) bench/derivation.py
+
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info
