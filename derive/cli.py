@@ -43,6 +43,11 @@ def _parser() -> argparse.ArgumentParser:
     fk.add_argument("--point", default="x,y,z", metavar="X,Y,Z", help="tool point in the last frame for Kq")
     fk.add_argument("--notation", choices=("thesis", "sympy"), default="thesis",
                     help="thesis: C1 = cos(theta1), S1 = sin(theta1) (default)")
+    dy = sub.add_parser("dynamics", help="print τ, M, C, G or joint forces by Newton–Euler (thesis 2.3.2)")
+    dy.add_argument("model")
+    dy.add_argument("--quantity", choices=("tau", "M", "C", "G", "forces"), default="tau")
+    dy.add_argument("--no-motors", action="store_true", help="links only, even if the model has motors")
+    dy.add_argument("--numeric", action="store_true", help="substitute the model's named values first")
     gen = sub.add_parser("generate", help="regenerate generated/ from the shipped models (make derive)")
     gen.add_argument("--out", type=Path, default=Path("generated"))
     return p
@@ -148,6 +153,36 @@ def cmd_fk(args) -> int:
     return 0
 
 
+def cmd_dynamics(args) -> int:
+    from . import dynamics as dyn
+    from .model import numeric
+    from .notation import grouped, thesis_dynamics_text
+
+    m = load(args.model)
+    if args.numeric:
+        m = numeric(m)
+    motors = not args.no_motors
+    small = m.dof <= 3
+
+    def show(label, e):
+        text = thesis_dynamics_text(grouped(e, m), m) if small else sp.sstr(e)
+        print(f"  {label} = {text}")
+
+    if args.quantity == "forces":
+        for i, F in enumerate(dyn.forces(m, motors=motors), start=1):
+            for name, k in zip(("nx", "ny", "nz", "fx", "fy", "fz"), range(6)):
+                show(f"{name[0]}{i}{name[1]}", F[k])
+        return 0
+    value = {"tau": lambda: dyn.tau(m, motors=motors), "M": lambda: dyn.mass_matrix(m, motors=motors),
+             "C": lambda: dyn.coriolis_matrix(m, motors=motors),
+             "G": lambda: dyn.gravity_vector(m, motors=motors)}[args.quantity]()
+    print(f"{args.quantity}:")
+    for i in range(value.rows):
+        for j in range(value.cols):
+            show(f"{args.quantity}{i + 1}" if value.cols == 1 else f"{args.quantity}({i + 1},{j + 1})", value[i, j])
+    return 0
+
+
 def cmd_generate(out: Path) -> int:
     from .generate import generate
 
@@ -167,6 +202,8 @@ def main(argv: list[str] | None = None) -> int:
             return cmd_show(args.model)
         if args.command == "fk":
             return cmd_fk(args)
+        if args.command == "dynamics":
+            return cmd_dynamics(args)
         return cmd_generate(args.out)
     except (ModelError, UsageError) as exc:
         if args.debug:

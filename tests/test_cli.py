@@ -206,3 +206,21 @@ def test_generate_writes_the_reports(tmp_path):
     assert "derive/models/thesis_puma.toml" in report
     assert f"wrote {len(files)} files" in result.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["generated"]  # no staging left behind
+
+
+def test_dynamics_prints_the_mass_matrix_of_siciliano_arm():
+    result = derive("dynamics", "siciliano_planar2", "--quantity", "M", "--numeric")
+    assert result.returncode == 0, result.stderr
+    printed = entries(result.stdout)
+    c2 = sp.Symbol("c2")
+    # Siciliano 7.3.2 with the book's numbers: b11 = 200.01 + 50 c2, b12 = 23.5 + 25 c2, b22 = 122.5
+    expected = {"M(1,1)": sp.Rational(20001, 100) + 50 * c2, "M(1,2)": sp.Rational(47, 2) + 25 * c2,
+                "M(2,2)": sp.Rational(245, 2)}
+    for label, value in expected.items():
+        assert sp.expand(parse_expression(printed[label], {"c2": c2}) - value) == 0, label
+
+
+def test_dynamics_tau_uses_the_thesis_notation():
+    result = derive("dynamics", "thesis_planar2")
+    assert result.returncode == 0, result.stderr
+    assert "tau2 = " in result.stdout and "ε1" in result.stdout and "ω1" in result.stdout and "c12" in result.stdout
