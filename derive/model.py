@@ -190,10 +190,6 @@ def local_from_base(axis, point, previous_point) -> LocalForm:
                      Matrix(sp.eye(3)), Matrix([1, 0, 0, 0]))
 
 
-def local_from_rotation(axis, xyz, rotation, quaternion) -> LocalForm:
-    return LocalForm(Matrix(axis), Matrix(xyz), Matrix(rotation), Matrix(quaternion))
-
-
 def dh_home(dh: DHForm) -> tuple[sp.Matrix, sp.Matrix]:
     """Fixed part of one DH transform and its exact quaternion.
 

@@ -121,6 +121,8 @@ def _properties_hold(model):
     assert trig_is_zero((Mdot - 2 * C) + (Mdot - 2 * C).T), "Ṁ − 2C is not skew-symmetric"
     tau = dyn.tau(model)
     assert trig_equal(tau, M * qdd + C * qd + G), "τ ≠ M q̈ + C q̇ + G"
+    at_rest = {**{v: 0 for v in model.qd}, **{a: 0 for a in model.qdd}}
+    assert trig_equal(tau.xreplace(at_rest), G), "τ(q, 0, 0) ≠ G(q)"
     assert trig_equal(G, sp.Matrix([sp.diff(lg.U, qk) for qk in q])), "G ≠ ∂U/∂q"
     E = lg.T + lg.U
     dE = sum((sp.diff(E, qk) * qdk + sp.diff(E, qdk) * qddk for qk, qdk, qddk in zip(q, qd, qdd)),
