@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: derive test bench clean venv
+.PHONY: derive test bench clean venv octave
 
 venv: $(STAMP)
 
@@ -19,7 +19,14 @@ $(STAMP): pyproject.toml
 derive: $(STAMP)
 	$(PY) -m derive generate --out generated
 
-test: $(STAMP)
+# The emitted .m files are run in GNU Octave by the tests.
+octave:
+	@command -v octave-cli >/dev/null || { \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends octave >/dev/null; }
+
+test: $(STAMP) octave
 	$(PY) -m pytest -q
 
 bench: $(STAMP)

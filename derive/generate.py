@@ -15,6 +15,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 from .loader import available_models, load_model
+from .catalog import functions
+from .emit import emit_all
 from .report import dynamics_report, kinematics_report
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
@@ -31,6 +33,8 @@ def products(progress: Callable[[str], None] = lambda _: None) -> dict[str, str]
         if model.dof <= CLOSED_FORM_DOF and any(j.link.mass != 0 for j in model.joints):
             progress(f"{model_id}: dynamics in closed form")
             out[f"{model_id}/dynamics.md"] = dynamics_report(model, REPO_ROOT)
+    progress("deriving the emitted functions")
+    out.update(emit_all(functions(), progress))
     return dict(sorted(out.items()))
 
 

@@ -1,0 +1,102 @@
+"""Which functions each shipped model emits, as target-agnostic Functions."""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from . import dynamics as dyn
+from . import kinematics as kin
+from .ir import Function, Input, Output
+from .loader import load
+from .model import Model, inertial_symbols, numeric, symbolic_inertia
+from .program import Program
+
+Matrix = sp.ImmutableMatrix
+
+
+def _inputs(model: Model, *groups: str) -> tuple[Input, ...]:
+    out = []
+    for group in groups:
+        symbols = {"q": model.q, "qd": model.qd, "qdd": model.qdd}.get(group)
+        if symbols is not None:
+            out.append(Input(group, tuple(symbols)))
+    if model.parameters:
+        out.append(Input("p", tuple(model.parameters)))
+    return tuple(out)
+
+
+def _with_point(inputs, point):
+    return inputs[:1] + (Input("x", tuple(point)),) + inputs[1:]
+
+
+def kinematics_functions(model: Model, prefix: str, quantities) -> list[Function]:
+    out = []
+    q_in = _inputs(model, "q")
+    for quantity in quantities:
+        name = f"{prefix}_{quantity.lower()}"
+        if quantity == "Ke":
+            doc = "Ke: product of the base-frame conjugations [R, (I - R)t; 0 1] (thesis 3.1.2)."
+            out.append(Function(name, model.id, "Ke", doc, q_in, (Output("T", Matrix(kin.Ke(model))),)))
+        elif quantity == "Kl":
+            doc = "Kl: product of the local-frame transforms [R, t; 0 1]: pose of the last frame (thesis 3.1.3)."
+            out.append(Function(name, model.id, "Kl", doc, q_in, (Output("T", Matrix(kin.Kl(model))),)))
+        elif quantity == "Kq":
+            point = tuple(sp.Symbol(n, real=True) for n in ("x", "y", "z"))
+            p, quat = kin.Kq(model, point)
+            doc = ("Kq: quaternion chain of thesis 3.1.4: tool point (x, y, z) of the last frame in the base "
+                   "frame, and the total rotation quaternion [q0, qx, qy, qz].")
+            out.append(Function(name, model.id, "Kq", doc, _with_point(q_in, point),
+                                (Output("point", Matrix(p)), Output("quaternion", Matrix(quat)))))
+        elif quantity == "fk":
+            doc = "Forward kinematics: pose of the end effector (tool frame) in the base frame."
+            out.append(Function(name, model.id, "fk", doc, q_in, (Output("T", Matrix(kin.fk(model))),)))
+    return out
+
+
+def dynamics_functions(model: Model, prefix: str, quantities, motors: bool = True) -> list[Function]:
+    out = []
+    for quantity in quantities:
+        program = Program()
+        if quantity == "tau":
+            value, groups, outname = dyn.tau(model, motors=motors, program=program), ("q", "qd", "qdd"), "tau"
+            doc = "Inverse dynamics tau(q, qd, qdd) by recursive Newton-Euler (thesis 2.3.2)."
+        elif quantity == "M":
+            value, groups, outname = dyn.mass_matrix(model, motors=motors, program=program), ("q",), "M"
+            doc = "Joint-space mass matrix M(q)."
+        elif quantity == "C":
+            value, groups, outname = dyn.coriolis_matrix(model, motors=motors, program=program), ("q", "qd"), "C"
+            doc = "Coriolis/centrifugal matrix C(q, qd) of the Christoffel symbols (Mdot - 2C skew)."
+        elif quantity == "g":
+            value, groups, outname = dyn.gravity_vector(model, motors=motors, program=program), ("q",), "g"
+            doc = "Gravity torques g(q) = tau(q, 0, 0)."
+        elif quantity == "forces":
+            F = dyn.forces(model, motors=motors)
+            value = sp.Matrix([e for Fi in F for e in Fi[3:5]])
+            groups, outname = ("q", "qd", "qdd"), "f"
+            doc = "Joint forces (f1x, f1y, f2x, f2y, ...): force of link i-1 on link i along x_i, y_i, in frame i."
+            program = Program()
+        else:
+            continue
+        out.append(Function(f"{prefix}_{quantity.lower()}",
+                            model.id, quantity, doc, _inputs(model, *groups), (Output(outname, Matrix(value)),),
+                            tuple(program.assignments)))
+    return out
+
+
+def functions() -> list[Function]:
+    """Every emitted function, in a fixed order."""
+    fns: list[Function] = []
+    puma = load("thesis_puma")
+    fns += kinematics_functions(puma, "thesis_puma", ("Ke", "Kl", "Kq"))
+    planar = load("thesis_planar2")
+    fns += kinematics_functions(planar, "thesis_planar2", ("fk",))
+    fns += dynamics_functions(planar, "thesis_planar2", ("tau", "forces", "M", "C", "g"))
+    sic = numeric(load("siciliano_planar2"))
+    fns += dynamics_functions(sic, "siciliano_planar2", ("tau", "M", "C", "g"))
+    p560 = load("puma560")
+    num = numeric(p560)
+    fns += kinematics_functions(num, "puma560", ("fk",))
+    fns += dynamics_functions(num, "puma560", ("tau", "M", "C", "g"))
+    sym = numeric(symbolic_inertia(p560), keep=inertial_symbols(p560))
+    fns += dynamics_functions(sym, "puma560_sym", ("tau", "M", "C", "g"))
+    return fns

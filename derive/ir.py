@@ -1,0 +1,54 @@
+"""Target-agnostic description of one emitted function.
+
+A :class:`Function` names its inputs (ordered symbol lists, each one flat
+array argument in every target) and its outputs (SymPy matrices, row-major in
+C), and may carry a recorded program (``assignments``: intermediate values the
+outputs refer to, in dependency order) so that recursions are emitted with
+their structure instead of as closed forms.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+QUANTITIES = ("Ke", "Kl", "Kq", "fk", "jacobian", "ik", "tau", "forces", "M", "C", "g", "qdd")
+
+
+@dataclass(frozen=True)
+class Input:
+    name: str
+    symbols: tuple[sp.Symbol, ...]
+
+
+@dataclass(frozen=True)
+class Output:
+    name: str
+    matrix: sp.ImmutableMatrix
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.matrix.shape
+
+
+@dataclass(frozen=True)
+class Function:
+    name: str
+    model: str
+    quantity: str
+    doc: str
+    inputs: tuple[Input, ...]
+    outputs: tuple[Output, ...]
+    assignments: tuple[tuple[sp.Symbol, sp.Expr], ...] = field(default=())
+    branch: str | None = None
+
+    def __post_init__(self):
+        if self.quantity not in QUANTITIES:
+            raise ValueError(f"{self.name}: unknown quantity {self.quantity!r}")
+        known = {s for i in self.inputs for s in i.symbols} | {s for s, _ in self.assignments}
+        free = set().union(*(o.matrix.free_symbols for o in self.outputs))
+        free |= set().union(*(e.free_symbols for _, e in self.assignments)) if self.assignments else set()
+        missing = sorted(free - known, key=lambda s: s.name)
+        if missing:
+            raise ValueError(f"{self.name}: outputs use symbols that are no input: {missing}")

@@ -1,0 +1,141 @@
+"""Passes on a Function: cheap clean-ups, common-subexpression elimination, op counts.
+
+``lower`` turns a :class:`~derive.ir.Function` into straight-line code:
+numbered temporaries ``t0, t1, …`` and one expression per output entry, all
+built by SymPy's ``cse`` over the recorded program and the outputs together.
+Counting follows what the printers emit: ``x**3`` is two multiplications,
+``x**-1`` one division, ``a - b`` one addition.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from .ir import Function
+
+TRIG = (sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.atan2)
+
+
+@dataclass(frozen=True)
+class Lowered:
+    function: Function
+    temporaries: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    outputs: tuple[sp.Matrix, ...]  # same shapes as function.outputs
+
+    @property
+    def ops(self) -> dict[str, int]:
+        return count_ops([e for _, e in self.temporaries] + [e for M in self.outputs for e in M])
+
+
+def lower(fn: Function) -> Lowered:
+    """Straight-line code for ``fn``: temporaries t0, t1, … in dependency order, then outputs."""
+    program = list(fn.assignments)
+    exprs = [e for o in fn.outputs for e in o.matrix]
+    # The recorded program goes through CSE together with the outputs, so that
+    # shared pieces of the recursion and of the outputs become one temporary.
+    replacements, reduced = sp.cse([e for _, e in program] + exprs,
+                                   symbols=sp.numbered_symbols("_cse", real=True), order="none")
+    defs = dict(replacements)
+    defs.update({s: e for (s, _), e in zip(program, reduced[:len(program)])})
+    outputs = reduced[len(program):]
+    aliases = _resolve_aliases(defs)
+    defs = {s: e.xreplace(aliases) for s, e in defs.items() if s not in aliases}
+    outputs = [e.xreplace(aliases) for e in outputs]
+    order = _needed_in_order(defs, outputs)
+    rename = {s: sp.Symbol(f"t{i}", real=True) for i, s in enumerate(order)}
+    temporaries = tuple((rename[s], defs[s].xreplace(rename)) for s in order)
+    flat = [e.xreplace(rename) for e in outputs]
+    matrices, k = [], 0
+    for o in fn.outputs:
+        r, c = o.shape
+        matrices.append(sp.Matrix(r, c, flat[k:k + r * c]))
+        k += r * c
+    return Lowered(fn, temporaries, tuple(matrices))
+
+
+def _resolve_aliases(defs: dict) -> dict:
+    """Definitions that are a bare symbol or number are substituted, not emitted."""
+    aliases = {}
+    for s, e in defs.items():
+        if e.is_Atom:
+            aliases[s] = e
+    # Follow chains x -> y -> 3.
+    changed = True
+    while changed:
+        changed = False
+        for s, e in aliases.items():
+            if e in aliases:
+                aliases[s] = aliases[e]
+                changed = True
+    return aliases
+
+
+def _needed_in_order(defs: dict, roots) -> list:
+    """Every definition the roots use, each after the ones it uses (iterative DFS)."""
+    order, done, active = [], set(), set()
+    for root in roots:
+        stack = [(sym, False) for sym in sorted(sp.sympify(root).free_symbols & defs.keys(),
+                                                key=sp.default_sort_key)]
+        while stack:
+            sym, expanded = stack.pop()
+            if sym in done:
+                continue
+            if expanded:
+                done.add(sym)
+                order.append(sym)
+                continue
+            if sym in active:
+                continue
+            active.add(sym)
+            stack.append((sym, True))
+            for dep in sorted(defs[sym].free_symbols & defs.keys(), key=sp.default_sort_key, reverse=True):
+                if dep not in done:
+                    stack.append((dep, False))
+    return order
+
+
+def count_ops(exprs) -> dict[str, int]:
+    counts = dict(mul=0, add=0, div=0, trig=0, sqrt=0, other=0)
+    for e in exprs:
+        _count(sp.sympify(e), counts)
+    return counts
+
+
+def _count(e: sp.Basic, c: dict) -> None:
+    if e.is_Atom:
+        return
+    if isinstance(e, sp.Add):
+        c["add"] += len(e.args) - 1
+    elif isinstance(e, sp.Mul):
+        coeff, rest = e.as_coeff_Mul()
+        factors = sp.Mul.make_args(rest)
+        num = [f for f in factors if not (f.is_Pow and f.exp.is_negative)]
+        den = [f for f in factors if f.is_Pow and f.exp.is_negative]
+        c["mul"] += max(len(num) - 1, 0) + (1 if coeff not in (1, -1) and num else 0)
+        c["div"] += 1 if den else 0
+        c["mul"] += max(len(den) - 1, 0)
+        for f in num:
+            _count(f, c)
+        for f in den:
+            _count(1 / f, c)
+        return
+    elif isinstance(e, sp.Pow):
+        if e.exp == sp.Rational(1, 2):
+            c["sqrt"] += 1
+        elif e.exp.is_Integer and e.exp > 0:
+            c["mul"] += int(e.exp) - 1
+        elif e.exp.is_Integer and e.exp < 0:
+            c["div"] += 1
+            c["mul"] += int(-e.exp) - 1
+        else:
+            c["other"] += 1
+        _count(e.base, c)
+        return
+    elif isinstance(e, TRIG):
+        c["trig"] += 1
+    else:
+        c["other"] += 1
+    for a in e.args:
+        _count(a, c)

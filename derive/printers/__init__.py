@@ -1,0 +1,1 @@
+"""Code printers: subclasses of SymPy's printers, one per target language."""

@@ -1,0 +1,177 @@
+"""Every manifest entry, in all three targets, against NumPy evaluation of the same
+SymPy expressions at 100 random inputs: the C compiled with strict flags and
+called through ctypes, the .m files run in GNU Octave, the CasADi modules
+imported and their CasADi-generated C compiled and called."""
+
+from __future__ import annotations
+
+import ctypes
+import importlib.util
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import casadi
+import numpy as np
+import pytest
+import sympy as sp
+
+from derive.catalog import functions
+from derive.printers.c import CPrinter
+from derive.printers.casadi import CasadiPrinter
+from derive.printers.octave import OctavePrinter
+from derive.program import Program, lambdify
+
+ROOT = Path(__file__).resolve().parents[1]
+MANIFEST = json.loads((ROOT / "generated" / "manifest.json").read_text())
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-Wshadow", "-O2"]
+POINTS = 100
+
+
+def _relative(a, b) -> float:
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
+
+
+@pytest.fixture(scope="module")
+def reference():
+    """name → (Function, numpy evaluator of its SymPy outputs, random inputs per point)."""
+    rng = np.random.default_rng(2012)
+    out = {}
+    for fn in functions():
+        program = Program()
+        program.assignments.extend(fn.assignments)
+        args = [list(i.symbols) for i in fn.inputs]
+        f = lambdify(program, args, [sp.Matrix(o.matrix) for o in fn.outputs])
+        points = [[rng.uniform(-2, 2, len(i.symbols)) for i in fn.inputs] for _ in range(POINTS)]
+        out[fn.name] = (fn, f, points)
+    return out
+
+
+def test_manifest_lists_every_function_with_the_contract_shape(reference):
+    entries = {e["name"]: e for e in MANIFEST["functions"]}
+    assert MANIFEST["version"] == 1
+    assert sorted(entries) == sorted(reference)
+    for name, e in entries.items():
+        fn = reference[name][0]
+        assert set(e) == {"name", "model", "quantity", "branch", "doc", "inputs", "outputs", "ops", "c",
+                          "matlab", "casadi"}
+        assert e["inputs"] == [{"name": i.name, "symbols": [s.name for s in i.symbols]} for i in fn.inputs]
+        assert e["outputs"] == [{"name": o.name, "shape": list(o.shape)} for o in fn.outputs]
+        assert set(e["ops"]) == {"mul", "add", "div", "trig", "sqrt", "other"}
+        for path in (e["c"]["header"], e["c"]["source"], e["matlab"]["file"], e["casadi"]["module"]):
+            assert (ROOT / path).is_file(), path
+        assert "static" not in (ROOT / e["c"]["source"]).read_text()
+
+
+@pytest.fixture(scope="module")
+def c_library(tmp_path_factory):
+    build = tmp_path_factory.mktemp("c")
+    sources = [str(ROOT / e["c"]["source"]) for e in MANIFEST["functions"]]
+    objects = []
+    for src in sources:
+        obj = build / (Path(src).stem + ".o")
+        subprocess.run(["gcc", *STRICT, "-fPIC", "-c", src, "-o", str(obj)], check=True, capture_output=True)
+        objects.append(str(obj))
+    lib = build / "libderive.so"
+    subprocess.run(["gcc", "-shared", "-o", str(lib), *objects, "-lm"], check=True, capture_output=True)
+    return ctypes.CDLL(str(lib))
+
+
+def test_c_matches_numpy(reference, c_library):
+    worst = 0.0
+    for e in MANIFEST["functions"]:
+        fn, f, points = reference[e["name"]]
+        cfun = getattr(c_library, e["c"]["symbol"])
+        cfun.restype = ctypes.c_int
+        for point in points:
+            ins = [np.ascontiguousarray(x, dtype=np.float64) for x in point]
+            outs = [np.zeros(o.shape[0] * o.shape[1]) for o in fn.outputs]
+            ptrs = [a.ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for a in ins + outs]
+            assert cfun(*ptrs) == 0
+            expected = f(*point)
+            for got, want, o in zip(outs, expected, fn.outputs):
+                worst = max(worst, _relative(got.reshape(o.shape), want))
+        assert worst <= 1e-12, (e["name"], worst)
+
+
+def _import(path: Path):
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_casadi_modules_and_their_generated_c_match_numpy(reference, tmp_path):
+    for e in MANIFEST["functions"]:
+        fn, f, points = reference[e["name"]]
+        F = getattr(_import(ROOT / e["casadi"]["module"]), e["casadi"]["attribute"])
+        assert isinstance(F, casadi.Function)
+        assert [F.name_in(k) for k in range(F.n_in())] == [i.name for i in fn.inputs]
+        assert [F.name_out(k) for k in range(F.n_out())] == [o.name for o in fn.outputs]
+        source = tmp_path / f"{fn.name}_cg.c"
+        F.generate(source.name, {"with_header": False})
+        shutil.move(source.name, source)
+        lib = tmp_path / f"{fn.name}_cg.so"
+        subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter", "-O1",
+                        "-fPIC", "-shared", str(source), "-o", str(lib), "-lm"], check=True, capture_output=True)
+        G = casadi.external(fn.name, str(lib))
+        for point in points[:20]:
+            expected = f(*point)
+            for H in (F, G):
+                got = H(*point)
+                got = [got] if not isinstance(got, (list, tuple)) else got
+                for g, want, o in zip(got, expected, fn.outputs):
+                    g = np.asarray(casadi.DM(g).full())
+                    assert g.shape == o.shape
+                    assert _relative(g, want) <= 1e-12, e["name"]
+
+
+def test_octave_matches_numpy(reference, tmp_path):
+    """One Octave start runs every function at every point."""
+    assert shutil.which("octave-cli"), "octave-cli is missing: `make test` installs Debian's octave"
+    script = ["format long;"]
+    for e in MANIFEST["functions"]:
+        script.append(f"addpath('{(ROOT / e['matlab']['file']).parent}');")
+    expected = {}
+    for e in MANIFEST["functions"]:
+        fn, f, points = reference[e["name"]]
+        inputs = tmp_path / f"{fn.name}.in"
+        np.savetxt(inputs, np.array([np.concatenate(p) for p in points]), fmt="%.17g")
+        sizes = np.cumsum([0] + [len(i.symbols) for i in fn.inputs])
+        outs = ", ".join(o.name for o in fn.outputs)
+        call_args = ", ".join(f"X(k, {sizes[j] + 1}:{sizes[j + 1]})'" for j in range(len(fn.inputs)))
+        script += [f"X = load('{inputs}');", f"fid = fopen('{tmp_path / (fn.name + '.out')}', 'w');",
+                   "for k = 1:rows(X)",
+                   f"  [{outs}] = {e['matlab']['function']}({call_args});",
+                   *[f"  fprintf(fid, '%.17g ', {o.name}');" for o in fn.outputs],
+                   "  fprintf(fid, '\\n');", "end", "fclose(fid);"]
+        expected[fn.name] = [f(*p) for p in points]
+    driver = tmp_path / "driver.m"
+    driver.write_text("\n".join(script) + "\n")
+    run = subprocess.run(["octave-cli", "--no-gui", "--quiet", str(driver)], capture_output=True, text=True,
+                         timeout=600)
+    assert run.returncode == 0, run.stdout + run.stderr
+    for name, rows in expected.items():
+        fn = reference[name][0]
+        got = np.loadtxt(tmp_path / f"{name}.out", ndmin=2)
+        for row, want in zip(got, rows):
+            flat = np.concatenate([np.asarray(w, float).ravel() for w in want])  # fprintf of M' prints M row by row
+            assert _relative(row, flat) <= 1e-12, name
+
+
+def test_printers_print_exact_strings():
+    x, y = sp.symbols("x y", real=True)
+    c = CPrinter({x: "q[0]", y: "q[1]"})
+    assert c.doprint(x**2) == "q[0]*q[0]"
+    assert c.doprint(x**-2) == "1.0/(q[0]*q[0])"
+    assert c.doprint(sp.Rational(981, 100) * y) == "9.81*q[1]"
+    assert c.doprint(sp.sqrt(x) + 2) == "sqrt(q[0]) + 2.0"
+    assert c.doprint(sp.sin(x) * sp.cos(y)) == "sin(q[0])*cos(q[1])"
+    o = OctavePrinter({x: "q(1)"})
+    assert o.doprint(sp.Rational(1, 2) * x**2) == "0.5*q(1).^2"
+    assert o.doprint(sp.atan2(x, y)) == "atan2(q(1), y)"
+    k = CasadiPrinter({x: "q[0]"})
+    assert k.doprint(sp.sin(x) + sp.sqrt(x)) == "casadi.sqrt(q[0]) + casadi.sin(q[0])"
+    assert k.doprint(sp.Rational(-3, 4) * x) == "-0.75*q[0]"
