@@ -6,6 +6,7 @@ import sympy as sp
 
 from . import dynamics as dyn
 from . import kinematics as kin
+from .ik import BRANCHES, planar_ik
 from .ir import Function, Input, Output
 from .loader import load
 from .model import Model, inertial_symbols, numeric, symbolic_inertia
@@ -50,6 +51,19 @@ def kinematics_functions(model: Model, prefix: str, quantities) -> list[Function
         elif quantity == "fk":
             doc = "Forward kinematics: pose of the end effector (tool frame) in the base frame."
             out.append(Function(name, model.id, "fk", doc, q_in, (Output("T", Matrix(kin.fk(model))),)))
+        elif quantity == "jacobian":
+            doc = ("Geometric Jacobian of the end effector, 6 x n: rows (wx, wy, wz, vx, vy, vz), angular "
+                   "velocity and tool-point velocity in the base frame.")
+            out.append(Function(name, model.id, "jacobian", doc, q_in, (Output("J", Matrix(kin.jacobian(model))),)))
+        elif quantity == "ik":
+            xy = tuple(sp.Symbol(n, real=True) for n in ("x", "y"))
+            for branch in BRANCHES:
+                q, reach = planar_ik(model, *xy, branch)
+                doc = (f"Inverse kinematics ({branch}: theta2 {'>' if branch == 'elbow_down' else '<'} 0) of the "
+                       "tool point (x, y); returns 1 when the point is out of reach (thesis 3.3 a).")
+                inputs = (Input("x", xy),) + _inputs(model)
+                out.append(Function(f"{name}_{branch}", model.id, "ik", doc, inputs, (Output("q", Matrix(q)),),
+                                    branch=branch, checks=((reach, "point out of reach"),)))
     return out
 
 
@@ -69,6 +83,15 @@ def dynamics_functions(model: Model, prefix: str, quantities, motors: bool = Tru
         elif quantity == "g":
             value, groups, outname = dyn.gravity_vector(model, motors=motors, program=program), ("q",), "g"
             doc = "Gravity torques g(q) = tau(q, 0, 0)."
+        elif quantity == "qdd":
+            applied = tuple(sp.Symbol(f"tau{i + 1}", real=True) for i in range(model.dof))
+            value = dyn.forward_dynamics(model, applied, motors=motors, program=program)
+            doc = "Forward dynamics qdd = M(q)^-1 (tau - C(q, qd) qd - g(q)), by an L D L^T solve."
+            inputs = _inputs(model, "q", "qd")
+            inputs = inputs[:2] + (Input("tau", applied),) + inputs[2:]
+            out.append(Function(f"{prefix}_qdd", model.id, "qdd", doc, inputs, (Output("qdd", Matrix(value)),),
+                                tuple(program.assignments)))
+            continue
         elif quantity == "forces":
             F = dyn.forces(model, motors=motors)
             value = sp.Matrix([e for Fi in F for e in Fi[3:5]])
@@ -89,14 +112,14 @@ def functions() -> list[Function]:
     puma = load("thesis_puma")
     fns += kinematics_functions(puma, "thesis_puma", ("Ke", "Kl", "Kq"))
     planar = load("thesis_planar2")
-    fns += kinematics_functions(planar, "thesis_planar2", ("fk",))
+    fns += kinematics_functions(planar, "thesis_planar2", ("fk", "jacobian", "ik"))
     fns += dynamics_functions(planar, "thesis_planar2", ("tau", "forces", "M", "C", "g"))
     sic = numeric(load("siciliano_planar2"))
-    fns += dynamics_functions(sic, "siciliano_planar2", ("tau", "M", "C", "g"))
+    fns += dynamics_functions(sic, "siciliano_planar2", ("tau", "M", "C", "g", "qdd"))
     p560 = load("puma560")
     num = numeric(p560)
-    fns += kinematics_functions(num, "puma560", ("fk",))
-    fns += dynamics_functions(num, "puma560", ("tau", "M", "C", "g"))
+    fns += kinematics_functions(num, "puma560", ("fk", "jacobian"))
+    fns += dynamics_functions(num, "puma560", ("tau", "M", "C", "g", "qdd"))
     sym = numeric(symbolic_inertia(p560), keep=inertial_symbols(p560))
-    fns += dynamics_functions(sym, "puma560_sym", ("tau", "M", "C", "g"))
+    fns += dynamics_functions(sym, "puma560_sym", ("tau", "M", "C", "g", "qdd"))
     return fns

@@ -79,3 +79,32 @@ def christoffel_coriolis(M: sp.Matrix, q, qd) -> sp.Matrix:
     n = len(q)
     G = christoffel(M, q)
     return sp.Matrix(n, n, lambda k, j: sum((G[i][j][k] * qd[i] for i in range(n)), sp.Integer(0)))
+
+
+def forward_dynamics(model: Model, applied, motors: bool = True, program: Program | None = None) -> sp.Matrix:
+    """q̈ = M⁻¹ (τ − C q̇ − G) for the applied joint torques ``applied``.
+
+    M is factored as L D Lᵀ and the system solved by substitution, step by step,
+    so a ``program`` records O(n³) small assignments instead of a symbolic
+    inverse (which is out of reach beyond a few joints).
+    """
+    n, zero = model.dof, [0] * model.dof
+    chain = Chain.of(model, motors=motors)
+    bias = newton_euler(chain, qdd=zero, program=program).tau  # C q̇ + G
+    M = sp.Matrix.hstack(*(newton_euler(chain, qd=zero, qdd=_unit(n, j), gravity=(0, 0, 0),
+                                        program=program).tau for j in range(n)))
+    keep = program.let if program is not None else (lambda e: e)
+    rhs = [keep(sp.sympify(a) - b) for a, b in zip(applied, bias)]
+    L = [[sp.Integer(0)] * n for _ in range(n)]
+    D = [sp.Integer(0)] * n
+    for j in range(n):
+        D[j] = keep(M[j, j] - sum((L[j][k] ** 2 * D[k] for k in range(j)), sp.Integer(0)))
+        for i in range(j + 1, n):
+            L[i][j] = keep((M[i, j] - sum((L[i][k] * L[j][k] * D[k] for k in range(j)), sp.Integer(0))) / D[j])
+    y = [sp.Integer(0)] * n
+    for i in range(n):
+        y[i] = keep(rhs[i] - sum((L[i][k] * y[k] for k in range(i)), sp.Integer(0)))
+    x = [sp.Integer(0)] * n
+    for i in reversed(range(n)):
+        x[i] = keep(y[i] / D[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), sp.Integer(0)))
+    return sp.Matrix(x)

@@ -35,6 +35,9 @@ def emit_c(low: Lowered, header_name: str) -> tuple[str, str]:
     symbol_map.update({t: t.name for t, _ in low.temporaries})
     printer = CPrinter(symbol_map)
     lines = [f"const double {t.name} = {printer.doprint(e)};" for t, e in low.temporaries]
+    # !(c >= 0) also refuses NaN.
+    lines += [f"if (!({printer.doprint(c)} >= 0.0)) return {k + 1}; /* {msg} */"
+              for k, (c, (_, msg)) in enumerate(zip(low.checks, fn.checks))]
     for o, M in zip(fn.outputs, low.outputs):
         r, c = o.shape
         lines += [f"{o.name}[{i * c + j}] = {printer.doprint(M[i, j])};" for i in range(r) for j in range(c)]
@@ -52,6 +55,8 @@ def emit_octave(low: Lowered) -> str:
     symbol_map.update({t: t.name for t, _ in low.temporaries})
     printer = OctavePrinter(symbol_map)
     lines = [f"{t.name} = {printer.doprint(e)};" for t, e in low.temporaries]
+    lines += [f"if ~({printer.doprint(c)} >= 0), error('derive:{fn.quantity}', '{fn.name}: {msg}'); end"
+              for c, (_, msg) in zip(low.checks, fn.checks)]
     for o, M in zip(fn.outputs, low.outputs):
         r, c = o.shape
         lines.append(f"{o.name} = zeros({r}, {c});")
@@ -74,6 +79,11 @@ def emit_casadi(low: Lowered) -> str:
         lines.append(f"{o.name} = casadi.SX.zeros({r}, {c})")
         lines += [f"{o.name}[{i}, {j}] = {printer.doprint(M[i, j])}"
                   for i in range(r) for j in range(c) if M[i, j] != 0]
+    if low.checks:
+        # A casadi.Function cannot return an error code: outputs are NaN where the result does not exist.
+        ok = " * ".join(f"casadi.if_else({printer.doprint(c)} >= 0, 1, float(\"nan\"))" for c in low.checks)
+        lines.append(f"valid = {ok}")
+        lines += [f"{o.name} = {o.name} * valid" for o in fn.outputs]
     names = [o.name for o in fn.outputs]
     return render("casadi/function.py.j2", fn=fn, io_doc=_io_doc(fn), declarations=declarations, lines=lines,
                   inputs=", ".join(i.name for i in fn.inputs), outputs=", ".join(names),

@@ -42,12 +42,14 @@ class Function:
     outputs: tuple[Output, ...]
     assignments: tuple[tuple[sp.Symbol, sp.Expr], ...] = field(default=())
     branch: str | None = None
+    # Conditions for the result to exist: (expression that must be >= 0, message).
+    checks: tuple[tuple[sp.Expr, str], ...] = field(default=())
 
     def __post_init__(self):
         if self.quantity not in QUANTITIES:
             raise ValueError(f"{self.name}: unknown quantity {self.quantity!r}")
         known = {s for i in self.inputs for s in i.symbols} | {s for s, _ in self.assignments}
-        free = set().union(*(o.matrix.free_symbols for o in self.outputs))
+        free = set().union(*(o.matrix.free_symbols for o in self.outputs), *(e.free_symbols for e, _ in self.checks))
         free |= set().union(*(e.free_symbols for _, e in self.assignments)) if self.assignments else set()
         missing = sorted(free - known, key=lambda s: s.name)
         if missing:

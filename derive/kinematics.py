@@ -30,7 +30,7 @@ from .model import Joint, Model
 
 __all__ = ["joint_motion", "local_transforms", "Kl", "fk", "base_transforms", "Ke", "home_pose",
            "joint_quaternion", "KqStep", "Kq_steps", "Kq", "Kq_one_line", "Kq_dual", "dh_transforms",
-           "dh_fk", "space_screws", "poe_space", "poe_local", "frames"]
+           "dh_fk", "space_screws", "poe_space", "poe_local", "frames", "jacobian"]
 
 
 def _product(matrices) -> sp.Matrix:
@@ -205,3 +205,17 @@ def poe_local(model: Model) -> sp.Matrix:
         w, v = (axis, sp.zeros(3, 1)) if j.revolute else (sp.zeros(3, 1), axis)
         out.append(sp.Matrix(j.local.home) * g.exp_twist(w, v, j.q))
     return _product(out)
+
+
+def jacobian(model: Model) -> sp.Matrix:
+    """Geometric Jacobian of the end effector, 6×n, rows in the thesis's twist order:
+    angular velocity (ωx, ωy, ωz) and linear velocity of the tool point (vx, vy, vz),
+    both in the base frame.  Linear rows by differentiating the tool position;
+    angular columns are the joint axes in the base frame (zero for sliders)."""
+    p = fk(model)[:3, 3]
+    linear = p.jacobian(list(model.q))
+    angular = sp.zeros(3, model.dof)
+    for k, (joint, T) in enumerate(zip(model.joints, frames(model))):
+        if joint.revolute:
+            angular[:, k] = T[:3, :3] * sp.Matrix(joint.local.axis)
+    return angular.col_join(linear)

@@ -23,16 +23,17 @@ class Lowered:
     function: Function
     temporaries: tuple[tuple[sp.Symbol, sp.Expr], ...]
     outputs: tuple[sp.Matrix, ...]  # same shapes as function.outputs
+    checks: tuple[sp.Expr, ...] = ()  # function.checks' expressions, in the temporaries
 
     @property
     def ops(self) -> dict[str, int]:
-        return count_ops([e for _, e in self.temporaries] + [e for M in self.outputs for e in M])
+        return count_ops([e for _, e in self.temporaries] + list(self.checks) + [e for M in self.outputs for e in M])
 
 
 def lower(fn: Function) -> Lowered:
     """Straight-line code for ``fn``: temporaries t0, t1, … in dependency order, then outputs."""
     program = list(fn.assignments)
-    exprs = [e for o in fn.outputs for e in o.matrix]
+    exprs = [e for e, _ in fn.checks] + [e for o in fn.outputs for e in o.matrix]
     # The recorded program goes through CSE together with the outputs, so that
     # shared pieces of the recursion and of the outputs become one temporary.
     replacements, reduced = sp.cse([e for _, e in program] + exprs,
@@ -47,12 +48,13 @@ def lower(fn: Function) -> Lowered:
     rename = {s: sp.Symbol(f"t{i}", real=True) for i, s in enumerate(order)}
     temporaries = tuple((rename[s], defs[s].xreplace(rename)) for s in order)
     flat = [e.xreplace(rename) for e in outputs]
+    checks, flat = tuple(flat[:len(fn.checks)]), flat[len(fn.checks):]
     matrices, k = [], 0
     for o in fn.outputs:
         r, c = o.shape
         matrices.append(sp.Matrix(r, c, flat[k:k + r * c]))
         k += r * c
-    return Lowered(fn, temporaries, tuple(matrices))
+    return Lowered(fn, temporaries, tuple(matrices), checks)
 
 
 def _resolve_aliases(defs: dict) -> dict:

@@ -194,20 +194,6 @@ def test_fk_at_hostile_expression():
 # generate
 
 
-def test_generate_writes_the_reports(tmp_path):
-    out = tmp_path / "generated"
-    result = derive("generate", "--out", out)
-    assert result.returncode == 0, result.stderr
-    files = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
-    assert {f"{model_id}/kinematics.md" for model_id in SHIPPED} <= set(files)
-    assert {"thesis_planar2/dynamics.md", "siciliano_planar2/dynamics.md"} <= set(files)
-    report = (out / "thesis_puma" / "kinematics.md").read_text(encoding="utf-8")
-    assert report.startswith("# thesis_puma") and "Ke(1,1)" in report and "KL(1,4)" in report
-    assert "derive/models/thesis_puma.toml" in report
-    assert f"wrote {len(files)} files" in result.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["generated"]  # no staging left behind
-
-
 def test_dynamics_prints_the_mass_matrix_of_siciliano_arm():
     result = derive("dynamics", "siciliano_planar2", "--quantity", "M", "--numeric")
     assert result.returncode == 0, result.stderr

@@ -44,9 +44,21 @@ def reference():
         program.assignments.extend(fn.assignments)
         args = [list(i.symbols) for i in fn.inputs]
         f = lambdify(program, args, [sp.Matrix(o.matrix) for o in fn.outputs])
-        points = [[rng.uniform(-2, 2, len(i.symbols)) for i in fn.inputs] for _ in range(POINTS)]
-        out[fn.name] = (fn, f, points)
+        exists = lambdify(program, args, [e for e, _ in fn.checks]) if fn.checks else (lambda *a: [])
+        # Parameters (lengths, masses) positive; joint values, points and torques of either sign.
+        points = [[rng.uniform(0.5, 1.5, len(i.symbols)) if i.name == "p" else rng.uniform(-2, 2, len(i.symbols))
+                   for i in fn.inputs] for _ in range(POINTS)]
+        out[fn.name] = (fn, f, points, exists)
     return out
+
+
+def tolerance(fn) -> float:
+    """1e-12 relative; forward dynamics solves with M, whose conditioning enters."""
+    return 1e-9 if fn.quantity == "qdd" else 1e-12
+
+
+def _defined(exists, point) -> bool:
+    return all(float(c) >= 0 for c in exists(*point))
 
 
 def test_manifest_lists_every_function_with_the_contract_shape(reference):
@@ -55,6 +67,7 @@ def test_manifest_lists_every_function_with_the_contract_shape(reference):
     assert sorted(entries) == sorted(reference)
     for name, e in entries.items():
         fn = reference[name][0]
+        assert (e["branch"] is None) == (fn.quantity != "ik")
         assert set(e) == {"name", "model", "quantity", "branch", "doc", "inputs", "outputs", "ops", "c",
                           "matlab", "casadi"}
         assert e["inputs"] == [{"name": i.name, "symbols": [s.name for s in i.symbols]} for i in fn.inputs]
@@ -80,20 +93,26 @@ def c_library(tmp_path_factory):
 
 
 def test_c_matches_numpy(reference, c_library):
-    worst = 0.0
     for e in MANIFEST["functions"]:
-        fn, f, points = reference[e["name"]]
+        fn, f, points, exists = reference[e["name"]]
         cfun = getattr(c_library, e["c"]["symbol"])
         cfun.restype = ctypes.c_int
+        worst, refused = 0.0, 0
         for point in points:
             ins = [np.ascontiguousarray(x, dtype=np.float64) for x in point]
             outs = [np.zeros(o.shape[0] * o.shape[1]) for o in fn.outputs]
             ptrs = [a.ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for a in ins + outs]
-            assert cfun(*ptrs) == 0
+            code = cfun(*ptrs)
+            assert code == (0 if _defined(exists, point) else 1), (e["name"], point)
+            if code:
+                refused += 1
+                continue
             expected = f(*point)
             for got, want, o in zip(outs, expected, fn.outputs):
+                assert np.all(np.isfinite(got)), e["name"]
                 worst = max(worst, _relative(got.reshape(o.shape), want))
-        assert worst <= 1e-12, (e["name"], worst)
+        assert worst <= tolerance(fn), (e["name"], worst)
+        assert refused < len(points), e["name"]
 
 
 def _import(path: Path):
@@ -105,7 +124,7 @@ def _import(path: Path):
 
 def test_casadi_modules_and_their_generated_c_match_numpy(reference, tmp_path):
     for e in MANIFEST["functions"]:
-        fn, f, points = reference[e["name"]]
+        fn, f, points, exists = reference[e["name"]]
         F = getattr(_import(ROOT / e["casadi"]["module"]), e["casadi"]["attribute"])
         assert isinstance(F, casadi.Function)
         assert [F.name_in(k) for k in range(F.n_in())] == [i.name for i in fn.inputs]
@@ -118,14 +137,18 @@ def test_casadi_modules_and_their_generated_c_match_numpy(reference, tmp_path):
                         "-fPIC", "-shared", str(source), "-o", str(lib), "-lm"], check=True, capture_output=True)
         G = casadi.external(fn.name, str(lib))
         for point in points[:20]:
-            expected = f(*point)
+            defined = _defined(exists, point)
+            expected = f(*point) if defined else None
             for H in (F, G):
                 got = H(*point)
                 got = [got] if not isinstance(got, (list, tuple)) else got
-                for g, want, o in zip(got, expected, fn.outputs):
+                for k, (g, o) in enumerate(zip(got, fn.outputs)):
                     g = np.asarray(casadi.DM(g).full())
                     assert g.shape == o.shape
-                    assert _relative(g, want) <= 1e-12, e["name"]
+                    if defined:
+                        assert _relative(g, expected[k]) <= tolerance(fn), e["name"]
+                    else:
+                        assert np.all(np.isnan(g)), e["name"]  # no result: NaN, documented
 
 
 def test_octave_matches_numpy(reference, tmp_path):
@@ -136,7 +159,7 @@ def test_octave_matches_numpy(reference, tmp_path):
         script.append(f"addpath('{(ROOT / e['matlab']['file']).parent}');")
     expected = {}
     for e in MANIFEST["functions"]:
-        fn, f, points = reference[e["name"]]
+        fn, f, points, exists = reference[e["name"]]
         inputs = tmp_path / f"{fn.name}.in"
         np.savetxt(inputs, np.array([np.concatenate(p) for p in points]), fmt="%.17g")
         sizes = np.cumsum([0] + [len(i.symbols) for i in fn.inputs])
@@ -144,10 +167,14 @@ def test_octave_matches_numpy(reference, tmp_path):
         call_args = ", ".join(f"X(k, {sizes[j] + 1}:{sizes[j + 1]})'" for j in range(len(fn.inputs)))
         script += [f"X = load('{inputs}');", f"fid = fopen('{tmp_path / (fn.name + '.out')}', 'w');",
                    "for k = 1:rows(X)",
-                   f"  [{outs}] = {e['matlab']['function']}({call_args});",
-                   *[f"  fprintf(fid, '%.17g ', {o.name}');" for o in fn.outputs],
+                   "  try",
+                   f"    [{outs}] = {e['matlab']['function']}({call_args});",
+                   *[f"    fprintf(fid, '%.17g ', {o.name}');" for o in fn.outputs],
+                   "  catch err",
+                   "    fprintf(fid, 'error');",  # no result: the function raised an error
+                   "  end",
                    "  fprintf(fid, '\\n');", "end", "fclose(fid);"]
-        expected[fn.name] = [f(*p) for p in points]
+        expected[fn.name] = [f(*p) if _defined(exists, p) else None for p in points]
     driver = tmp_path / "driver.m"
     driver.write_text("\n".join(script) + "\n")
     run = subprocess.run(["octave-cli", "--no-gui", "--quiet", str(driver)], capture_output=True, text=True,
@@ -155,10 +182,15 @@ def test_octave_matches_numpy(reference, tmp_path):
     assert run.returncode == 0, run.stdout + run.stderr
     for name, rows in expected.items():
         fn = reference[name][0]
-        got = np.loadtxt(tmp_path / f"{name}.out", ndmin=2)
-        for row, want in zip(got, rows):
+        lines = (tmp_path / f"{name}.out").read_text().splitlines()
+        assert len(lines) == len(rows), name
+        for line, want in zip(lines, rows):
+            if want is None:
+                assert line.strip() == "error", name
+                continue
+            row = np.array(line.split(), dtype=float)
             flat = np.concatenate([np.asarray(w, float).ravel() for w in want])  # fprintf of M' prints M row by row
-            assert _relative(row, flat) <= 1e-12, name
+            assert _relative(row, flat) <= tolerance(fn), name
 
 
 def test_printers_print_exact_strings():

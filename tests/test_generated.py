@@ -31,16 +31,21 @@ def test_generated_folder_is_up_to_date(fresh):
     assert not stale, f"stale generated files (run `make derive`): {stale}"
 
 
-def test_generation_is_deterministic_across_processes(tmp_path):
-    """Two runs with different hash seeds write byte-identical trees."""
-    outs = []
-    for seed in ("1", "2"):
-        out = tmp_path / f"run{seed}"
-        env = dict(os.environ, PYTHONHASHSEED=seed)
-        subprocess.run([sys.executable, "-m", "derive", "generate", "--out", str(out)],
-                       cwd=ROOT, env=env, check=True, capture_output=True)
-        outs.append({k: v.encode() for k, v in _tree(out).items()})
-    assert outs[0] == outs[1]
+def test_cli_generation_in_another_process_is_byte_identical(tmp_path, fresh):
+    """`derive generate` under a different hash seed writes exactly the committed tree.
+
+    With the staleness test (committed == in-process products) this shows two
+    runs are byte-identical: no timestamps, no hash-order dependence.
+    """
+    out = tmp_path / "generated"
+    env = dict(os.environ, PYTHONHASHSEED="4242")
+    run = subprocess.run([sys.executable, "-m", "derive", "generate", "--out", str(out)],
+                         cwd=ROOT, env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert f"wrote {len(fresh)} files" in run.stderr
+    written = {k: v.encode() for k, v in _tree(out).items()}
+    assert written == {k: v.encode() for k, v in fresh.items()}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["generated"], "staging folders left behind"
 
 
 def test_failure_midway_leaves_previous_tree_untouched(tmp_path, monkeypatch):

@@ -1,0 +1,45 @@
+"""Closed-form inverse kinematics of a planar two-link arm (thesis 3.3 a).
+
+For a tool point (x, y) and links L1, L2: with
+c2 = (x² + y² − L1² − L2²) / (2 L1 L2) and s2 = ±√(1 − c2²),
+θ2 = atan2(s2, c2) and θ1 = atan2(y, x) − atan2(L2 s2, L1 + L2 c2).
+Branch ``elbow_down`` takes s2 ≥ 0 (θ2 > 0), ``elbow_up`` s2 ≤ 0.  The point
+is reachable exactly when 1 − c2² ≥ 0; that condition is returned with the
+solution so that emitted code can refuse unreachable points.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from .model import Model
+
+BRANCHES = ("elbow_down", "elbow_up")
+
+
+def planar_link_lengths(model: Model) -> tuple[sp.Expr, sp.Expr]:
+    """L1, L2 of a planar 2R arm: both axes z, joint 2 and the tool on the x axis of their frames."""
+    if model.dof != 2 or not all(j.revolute for j in model.joints):
+        raise ValueError(f"model {model.id}: planar IK needs two revolute joints")
+    z = sp.Matrix([0, 0, 1])
+    j1, j2 = model.joints
+    tool = sp.Matrix(model.tool)
+    planar = (j1.local.axis == z and j2.local.axis == z and j1.local.rotation == sp.eye(3)
+              and j2.local.rotation == sp.eye(3) and j1.local.xyz == sp.zeros(3, 1)
+              and j2.local.xyz[1:, 0] == sp.zeros(2, 1) and tool[1:3, 3] == sp.zeros(2, 1))
+    if not planar:
+        raise ValueError(f"model {model.id}: not a planar 2R arm in its x-y plane")
+    return j2.local.xyz[0], tool[0, 3]
+
+
+def planar_ik(model: Model, x, y, branch: str) -> tuple[sp.Matrix, sp.Expr]:
+    """(θ1, θ2) for the tool point (x, y), and the reach condition (≥ 0 when reachable)."""
+    if branch not in BRANCHES:
+        raise ValueError(f"unknown IK branch {branch!r}; expected one of {BRANCHES}")
+    L1, L2 = planar_link_lengths(model)
+    c2 = (x**2 + y**2 - L1**2 - L2**2) / (2 * L1 * L2)
+    reach = 1 - c2**2
+    s2 = sp.sqrt(reach) if branch == "elbow_down" else -sp.sqrt(reach)
+    theta2 = sp.atan2(s2, c2)
+    theta1 = sp.atan2(y, x) - sp.atan2(L2 * s2, L1 + L2 * c2)
+    return sp.Matrix([theta1, theta2]), reach
