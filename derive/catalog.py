@@ -27,7 +27,8 @@ def _inputs(model: Model, *groups: str) -> tuple[Input, ...]:
 
 
 def _with_point(inputs, point):
-    return inputs[:1] + (Input("x", tuple(point)),) + inputs[1:]
+    """The tool point comes third, after q and p (and second for a model without p)."""
+    return inputs + (Input("x", tuple(point)),)
 
 
 def kinematics_functions(model: Model, prefix: str, quantities) -> list[Function]:

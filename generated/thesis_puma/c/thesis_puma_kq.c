@@ -3,7 +3,7 @@
 
 #include <math.h>
 
-int thesis_puma_kq(const double *q, const double *x, const double *p, double *point, double *quaternion)
+int thesis_puma_kq(const double *q, const double *p, const double *x, double *point, double *quaternion)
 {
     const double t0 = 0.5*q[1];
     const double t1 = sin(t0);
