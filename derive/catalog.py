@@ -98,7 +98,6 @@ def dynamics_functions(model: Model, prefix: str, quantities, motors: bool = Tru
             value = sp.Matrix([e for Fi in F for e in Fi[3:5]])
             groups, outname = ("q", "qd", "qdd"), "f"
             doc = "Joint forces (f1x, f1y, f2x, f2y, ...): force of link i-1 on link i along x_i, y_i, in frame i."
-            program = Program()
         else:
             continue
         out.append(Function(f"{prefix}_{quantity.lower()}",

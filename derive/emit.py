@@ -22,6 +22,13 @@ def _io_doc(fn: Function) -> list[str]:
     return lines
 
 
+def _symbol_map(low: Lowered, element) -> dict:
+    """Inputs print as array elements (``element(name, index)``), temporaries by name."""
+    out = {s: element(i.name, k) for i in low.function.inputs for k, s in enumerate(i.symbols)}
+    out.update({t: t.name for t, _ in low.temporaries})
+    return out
+
+
 def _used_inputs(low: Lowered) -> set[str]:
     used = set().union(*(e.free_symbols for _, e in low.temporaries)) if low.temporaries else set()
     for M in low.outputs:
@@ -31,9 +38,7 @@ def _used_inputs(low: Lowered) -> set[str]:
 
 def emit_c(low: Lowered, header_name: str) -> tuple[str, str]:
     fn = low.function
-    symbol_map = {s: f"{i.name}[{k}]" for i in fn.inputs for k, s in enumerate(i.symbols)}
-    symbol_map.update({t: t.name for t, _ in low.temporaries})
-    printer = CPrinter(symbol_map)
+    printer = CPrinter(_symbol_map(low, lambda name, k: f"{name}[{k}]"))
     lines = [f"const double {t.name} = {printer.doprint(e)};" for t, e in low.temporaries]
     # !(c >= 0) also refuses NaN.
     lines += [f"if (!({printer.doprint(c)} >= 0.0)) return {k + 1}; /* {msg} */"
@@ -51,9 +56,7 @@ def emit_c(low: Lowered, header_name: str) -> tuple[str, str]:
 
 def emit_octave(low: Lowered) -> str:
     fn = low.function
-    symbol_map = {s: f"{i.name}({k + 1})" for i in fn.inputs for k, s in enumerate(i.symbols)}
-    symbol_map.update({t: t.name for t, _ in low.temporaries})
-    printer = OctavePrinter(symbol_map)
+    printer = OctavePrinter(_symbol_map(low, lambda name, k: f"{name}({k + 1})"))
     lines = [f"{t.name} = {printer.doprint(e)};" for t, e in low.temporaries]
     lines += [f"if ~({printer.doprint(c)} >= 0), error('derive:{fn.quantity}', '{fn.name}: {msg}'); end"
               for c, (_, msg) in zip(low.checks, fn.checks)]
@@ -69,9 +72,7 @@ def emit_octave(low: Lowered) -> str:
 
 def emit_casadi(low: Lowered) -> str:
     fn = low.function
-    symbol_map = {s: f"{i.name}[{k}]" for i in fn.inputs for k, s in enumerate(i.symbols)}
-    symbol_map.update({t: t.name for t, _ in low.temporaries})
-    printer = CasadiPrinter(symbol_map)
+    printer = CasadiPrinter(_symbol_map(low, lambda name, k: f"{name}[{k}]"))
     declarations = [f'{i.name} = casadi.SX.sym("{i.name}", {len(i.symbols)})' for i in fn.inputs]
     lines = [f"{t.name} = {printer.doprint(e)}" for t, e in low.temporaries]
     for o, M in zip(fn.outputs, low.outputs):
