@@ -207,3 +207,23 @@ def test_printers_print_exact_strings():
     k = CasadiPrinter({x: "q[0]"})
     assert k.doprint(sp.sin(x) + sp.sqrt(x)) == "casadi.sqrt(q[0]) + casadi.sin(q[0])"
     assert k.doprint(sp.Rational(-3, 4) * x) == "-0.75*q[0]"
+
+
+def test_c_layout_of_a_small_function_is_exact():
+    """Temporaries, outputs and the signature of a two-line function, character for character."""
+    from derive.emit import emit_c
+    from derive.ir import Function, Input, Output
+    from derive.passes import lower
+
+    a, b = sp.symbols("a b", real=True)
+    fn = Function("demo_fk", "demo", "fk", "A demo.", (Input("q", (a,)), Input("p", (b,))),
+                  (Output("y", sp.ImmutableMatrix([[b * sp.cos(a) ** 2, b * sp.cos(a) ** 2 + sp.sin(a)]])),))
+    header, source = emit_c(lower(fn), "demo_fk.h")
+    assert "int demo_fk(const double *q, const double *p, double *y);" in header
+    body = source[source.index("{"):]
+    assert body == ("{\n"
+                    "    const double t0 = p[0]*cos(q[0])*cos(q[0]);\n"
+                    "    y[0] = t0;\n"
+                    "    y[1] = t0 + sin(q[0]);\n"
+                    "    return 0;\n"
+                    "}\n")
