@@ -122,7 +122,8 @@ def _import(path: Path):
     return module
 
 
-def test_casadi_modules_and_their_generated_c_match_numpy(reference, tmp_path):
+def test_casadi_modules_and_their_generated_c_match_numpy(reference, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # CasADi's generator writes into the working directory
     for e in MANIFEST["functions"]:
         fn, f, points, exists = reference[e["name"]]
         F = getattr(_import(ROOT / e["casadi"]["module"]), e["casadi"]["attribute"])
@@ -131,7 +132,6 @@ def test_casadi_modules_and_their_generated_c_match_numpy(reference, tmp_path):
         assert [F.name_out(k) for k in range(F.n_out())] == [o.name for o in fn.outputs]
         source = tmp_path / f"{fn.name}_cg.c"
         F.generate(source.name, {"with_header": False})
-        shutil.move(source.name, source)
         lib = tmp_path / f"{fn.name}_cg.so"
         subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter", "-O1",
                         "-fPIC", "-shared", str(source), "-o", str(lib), "-lm"], check=True, capture_output=True)
