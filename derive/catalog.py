@@ -61,7 +61,8 @@ def kinematics_functions(model: Model, prefix: str, quantities) -> list[Function
             for branch in BRANCHES:
                 q, reach = planar_ik(model, *xy, branch)
                 doc = (f"Inverse kinematics ({branch}: theta2 {'>' if branch == 'elbow_down' else '<'} 0) of the "
-                       "tool point (x, y); returns 1 when the point is out of reach (thesis 3.3 a).")
+                       "tool point (x, y) (thesis 3.3 a); no result out of reach: C returns 1, Octave raises an error, "
+                       "CasADi gives NaN.")
                 inputs = (Input("x", xy),) + _inputs(model)
                 out.append(Function(f"{name}_{branch}", model.id, "ik", doc, inputs, (Output("q", Matrix(q)),),
                                     branch=branch, checks=((reach, "point out of reach"),)))
