@@ -227,3 +227,21 @@ def test_c_layout_of_a_small_function_is_exact():
                     "    y[1] = t0 + sin(q[0]);\n"
                     "    return 0;\n"
                     "}\n")
+
+
+def test_operation_counts_follow_the_printed_code():
+    from derive.passes import count_ops
+
+    x, y, z = sp.symbols("x y z", real=True)
+
+    def ops(e):
+        return {k: v for k, v in count_ops([e]).items() if v}
+
+    assert ops(x * y + z) == {"mul": 1, "add": 1}
+    assert ops(x**3) == {"mul": 2}  # x*x*x
+    assert ops(2 * x / y) == {"mul": 1, "div": 1}
+    assert ops(x / y**2) == {"mul": 1, "div": 1}  # x/(y*y)
+    assert ops(-x * y) == {"mul": 1}
+    assert ops(sp.sin(x) * sp.cos(x) - z) == {"mul": 1, "add": 1, "trig": 2}
+    assert ops(sp.sqrt(x + 1)) == {"sqrt": 1, "add": 1}
+    assert ops(sp.atan2(y, x) + sp.exp(z)) == {"add": 1, "trig": 1, "other": 1}
