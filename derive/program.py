@@ -18,14 +18,23 @@ class Program:
     def __init__(self, prefix: str = "x"):
         self.prefix = prefix
         self.assignments: list[tuple[sp.Symbol, sp.Expr]] = []
+        self._named: dict[sp.Expr, sp.Symbol] = {}
 
     def let(self, expr: sp.Expr) -> sp.Expr:
-        """A new named value for ``expr``, or ``expr`` itself when naming saves nothing."""
+        """A named value for ``expr``, or ``expr`` itself when naming saves nothing.
+
+        An expression already named gets the same name again: recursions that
+        repeat a pass (M column by column, C by polarisation) share its values.
+        """
         expr = sp.sympify(expr)
         if _trivial(expr):
             return expr
+        known = self._named.get(expr)
+        if known is not None:
+            return known
         s = sp.Symbol(f"{self.prefix}{len(self.assignments)}", real=True)
         self.assignments.append((s, expr))
+        self._named[expr] = s
         return s
 
     def let_matrix(self, M: sp.Matrix) -> sp.Matrix:
