@@ -8,7 +8,8 @@ import sympy as sp
 
 from . import kinematics as kin
 from .model import Model
-from .notation import matrix_entries, thesis_text
+from .dynamics import forces, tau
+from .notation import grouped, matrix_entries, thesis_dynamics_text, thesis_text
 from .templates import render
 
 
@@ -49,13 +50,9 @@ def kinematics_report(model: Model, repo_root: Path) -> str:
 
 def dynamics_report(model: Model, repo_root: Path) -> str:
     """τ_i and the joint forces of a small arm, grouped and in the thesis's notation."""
-    from .dynamics import forces, tau
-    from .notation import grouped, thesis_dynamics_text
-
     def entries(prefix: str, motors: bool):
-        taus = tau(model, motors=motors)
-        rows = [(f"{prefix}{i + 1}", thesis_dynamics_text(grouped(t, model), model)) for i, t in enumerate(taus)]
-        return rows
+        return [(f"{prefix}{i + 1}", thesis_dynamics_text(grouped(t, model), model))
+                for i, t in enumerate(tau(model, motors=motors))]
 
     sections = [dict(title="Joint torques τ (links only)", text="τ_i = S_iᵀ F_i.", entries=entries("τ", False))]
     if any(j.motor is not None for j in model.joints):
