@@ -34,8 +34,12 @@ def gravity_vector(model: Model, motors: bool = True, program: Program | None = 
 
 def mass_matrix(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
     """M(q), column by column from the recursion with unit accelerations and no gravity."""
-    n, zero = model.dof, [0] * model.dof
-    chain = Chain.of(model, motors=motors)
+    return _mass_matrix(Chain.of(model, motors=motors), program)
+
+
+def _mass_matrix(chain: Chain, program: Program | None) -> sp.Matrix:
+    n = chain.model.dof
+    zero = [0] * n
     columns = [newton_euler(chain, qd=zero, qdd=_unit(n, j), gravity=(0, 0, 0), program=program).tau
                for j in range(n)]
     # Both triangles come from the recursion; their equality is tested, not imposed.
@@ -91,8 +95,7 @@ def forward_dynamics(model: Model, applied, motors: bool = True, program: Progra
     n, zero = model.dof, [0] * model.dof
     chain = Chain.of(model, motors=motors)
     bias = newton_euler(chain, qdd=zero, program=program).tau  # C q̇ + G
-    M = sp.Matrix.hstack(*(newton_euler(chain, qd=zero, qdd=_unit(n, j), gravity=(0, 0, 0),
-                                        program=program).tau for j in range(n)))
+    M = _mass_matrix(chain, program)
     keep = program.let if program is not None else (lambda e: e)
     rhs = [keep(sp.sympify(a) - b) for a, b in zip(applied, bias)]
     L = [[sp.Integer(0)] * n for _ in range(n)]
