@@ -48,6 +48,7 @@ controller: build/controller
 bench: $(STAMP)
 	$(PY) bench/derivation.py
 	$(PY) bench/speed.py
+	$(PY) bench/scaling.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info build

@@ -1,54 +1,52 @@
-"""Derivation time of the full dynamics (τ, M, C, G, then CSE): `make bench`.
+"""Derivation time of the full puma560 set: `make bench`.
 
-Prints wall-clock seconds on this machine, median of a few runs; a benchmark,
-not a test.
+Times, on this machine (median of 3 runs), what `derive emit` does for the
+PUMA 560 with numeric parameters: fk, jacobian, τ, M, C, g derived, lowered
+(CSE, factoring) and printed for the three targets (C, Octave, CasADi), and
+the same dynamics with the 60 inertial parameters symbolic.  Broken down by
+phase.  A benchmark, not a test; the target is ≤ 2.5 s for the first line.
 """
 
 from __future__ import annotations
 
 import statistics
+import sys
 import time
+from pathlib import Path
 
-import sympy as sp
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from derive import dynamics as dyn
-from derive.loader import load
-from derive.model import inertial_symbols, numeric, symbolic_inertia
-from derive.program import Program
-
-
-def derive_all(model, program: Program | None):
-    outputs = [dyn.tau(model, program=program), dyn.mass_matrix(model, program=program),
-               dyn.coriolis_matrix(model, program=program), dyn.gravity_vector(model, program=program)]
-    exprs = [e for out in outputs for e in out]
-    if program is not None:
-        exprs = [e for _, e in program.assignments] + exprs
-    replacements, reduced = sp.cse(exprs, order="none")
-    return len(replacements), sum(sp.count_ops(e) for _, e in replacements) + sum(sp.count_ops(e) for e in reduced)
+from derive.catalog import dynamics_functions, kinematics_functions  # noqa: E402
+from derive.emit import emit_c, emit_casadi, emit_octave  # noqa: E402
+from derive.loader import load  # noqa: E402
+from derive.model import inertial_symbols, numeric, symbolic_inertia  # noqa: E402
+from derive.passes import lower  # noqa: E402
 
 
-def timed(fn, repeats: int = 3):
-    times, result = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), result
+def run(model, kinematics: bool) -> dict[str, float]:
+    t0 = time.perf_counter()
+    fns = kinematics_functions(model, "bench", ("fk", "jacobian")) if kinematics else []
+    fns += dynamics_functions(model, "bench", ("tau", "M", "C", "g"))
+    t1 = time.perf_counter()
+    lowered = [lower(f) for f in fns]
+    t2 = time.perf_counter()
+    for low in lowered:
+        emit_c(low, f"{low.function.name}.h"), emit_octave(low), emit_casadi(low)
+    t3 = time.perf_counter()
+    return {"derive": t1 - t0, "lower": t2 - t1, "print": t3 - t2, "total": t3 - t0}
 
 
 def main() -> None:
     puma = load("puma560")
-    cases = [("puma560, numeric parameters", numeric(puma)),
-             ("puma560, 60 symbolic inertial parameters",
-              numeric(symbolic_inertia(puma), keep=inertial_symbols(puma)))]
-    print("derivation of tau, M, C, G with CSE (median of 3 runs; closed forms: 1 run)")
-    for label, model in cases:
-        for how, make, repeats in (("recursion recorded as a program", Program, 3),
-                                   ("closed forms", lambda: None, 1)):
-            if how == "closed forms" and "symbolic" in label:
-                continue  # minutes: the point of recording the recursion
-            seconds, (temps, ops) = timed(lambda: derive_all(model, make()), repeats)
-            print(f"  {label:42s} {how:32s} {seconds:6.2f} s   {temps:5d} temporaries, {ops:6d} ops")
+    cases = [("puma560: fk, jacobian, tau, M, C, g", numeric(puma), True),
+             ("puma560, 60 inertial parameters: tau, M, C, g",
+              numeric(symbolic_inertia(puma), keep=inertial_symbols(puma)), False)]
+    print("full derivation, three targets (median of 3 runs, seconds)")
+    print(f"  {'':48s} {'derive':>7} {'lower':>7} {'print':>7} {'total':>7}")
+    for label, model, kinematics in cases:
+        runs = [run(model, kinematics) for _ in range(3)]
+        med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+        print(f"  {label:48s} {med['derive']:7.2f} {med['lower']:7.2f} {med['print']:7.2f} {med['total']:7.2f}")
 
 
 if __name__ == "__main__":

@@ -5,7 +5,8 @@ inputs, outputs summed into a volatile sink, median of 9 repeats), CasADi's own
 generated C for the same expressions (same loop, -O3), the CasADi Function call and
 NumPy `lambdify` (from Python, per call), and for the dynamics of puma560 and a 7-DOF
 URDF arm, Pinocchio C++ (header-only build from the `pin` wheel, model built in code
-from the same numbers, checked against our C before timing).  Ratios are peer / ours
+from the same numbers, checked against our C before timing), timed in one process with
+our C, the two alternating repeat by repeat so that the machine's drifts hit both.  Ratios are peer / ours
 (-O3): above 1 means ours is faster.  A benchmark, not a test.
 """
 
@@ -157,6 +158,7 @@ PIN_SOURCE = r"""
 #include <chrono>
 #include <cstdio>
 #include <vector>
+%(includes)s
 using namespace pinocchio;
 int main() {
     Model model;
@@ -176,22 +178,31 @@ int main() {
     for (int i = 0; i < n; i++) printf(" %%.17g", tau0[i]);
     printf("\n");
     volatile double sink = 0;
-    auto median = [&](auto body) {
-        std::vector<double> t;
-        for (int r = 0; r < %(repeats)d; r++) {
-            auto t0 = std::chrono::steady_clock::now();
-            for (int pass = 0; pass < %(passes)d; pass++)
-                for (int k = 0; k < N; k++) body(k);
-            t.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count()
-                        / (N * %(passes)d));
-        }
-        std::sort(t.begin(), t.end());
-        return t[t.size() / 2];
+    double out[16 * 16];
+    // Pinocchio and our generated C on the same inputs, timed in alternation (repeat by
+    // repeat), so that drifts of the machine's speed hit both alike; medians of the repeats.
+    auto once = [&](auto body) {
+        auto t0 = std::chrono::steady_clock::now();
+        for (int pass = 0; pass < %(passes)d; pass++)
+            for (int k = 0; k < N; k++) body(k);
+        return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count()
+               / (N * %(passes)d);
     };
-    printf("rnea %%.1f\n", median([&](int k) { sink += rnea(model, data, q[k], v[k], a[k])[0]; }));
-    printf("crba %%.1f\n", median([&](int k) { sink += crba(model, data, q[k])(0, 0); }));
-    printf("gravity %%.1f\n", median([&](int k) { sink += computeGeneralizedGravity(model, data, q[k])[0]; }));
-    printf("fk %%.1f\n", median([&](int k) { forwardKinematics(model, data, q[k]); sink += data.oMi[n].translation()[0]; }));
+    auto pair = [&](const char *name, auto theirs, auto ours) {
+        std::vector<double> t, o;
+        for (int r = 0; r < %(repeats)d; r++) { t.push_back(once(theirs)); o.push_back(once(ours)); }
+        std::sort(t.begin(), t.end());
+        std::sort(o.begin(), o.end());
+        printf("%%s %%.1f %%.1f\n", name, t[t.size() / 2], o[o.size() / 2]);
+    };
+    pair("rnea", [&](int k) { sink += rnea(model, data, q[k], v[k], a[k])[0]; },
+         [&](int k) { %(tau)s(q[k].data(), v[k].data(), a[k].data(), out); sink += out[0]; });
+    pair("crba", [&](int k) { sink += crba(model, data, q[k])(0, 0); },
+         [&](int k) { %(M)s(q[k].data(), out); sink += out[0]; });
+    pair("gravity", [&](int k) { sink += computeGeneralizedGravity(model, data, q[k])[0]; },
+         [&](int k) { %(g)s(q[k].data(), out); sink += out[0]; });
+    pair("fk", [&](int k) { forwardKinematics(model, data, q[k]); sink += data.oMi[n].translation()[0]; },
+         [&](int k) { %(fk)s(q[k].data(), out); sink += out[3]; });
     return sink == 12345.678;
 }
 """
@@ -201,8 +212,11 @@ def _vec(m) -> str:
     return ", ".join(repr(float(x)) for x in m)
 
 
-def pinocchio_source(model) -> str:
-    """Pinocchio model code from our model's numbers: joint placements, axes, link inertias."""
+def pinocchio_source(model, ours: dict[str, str]) -> str:
+    """Pinocchio model code from our model's numbers: joint placements, axes, link inertias.
+
+    ``ours`` names our generated C function for each of tau, M, g, fk (timed alongside).
+    """
     lines = []
     for k, j in enumerate(model.joints):
         H = sp.Matrix(j.local.home)
@@ -230,25 +244,34 @@ def pinocchio_source(model) -> str:
             f"      Eigen::Matrix3d I; I << {Ic_s};",
             f"      model.appendBodyToJoint(id, Inertia({m!r}, Eigen::Vector3d({_vec(c)}), I), SE3::Identity());",
             "      parent = id; }"]
+    includes = "\n".join(f'#include "{name}.h"' for name in ours.values())
     return PIN_SOURCE % dict(joints="\n".join(lines), gravity=_vec(model.gravity), inputs=INPUTS, passes=PASSES,
-                             repeats=REPEATS)
+                             repeats=REPEATS, includes=includes, **ours)
 
 
-def time_pinocchio(model, tau_entry, tmp: Path) -> dict[str, float] | None:
+def time_pinocchio(model, entries: dict[str, dict], tmp: Path) -> dict[str, tuple[float, float]] | None:
+    """(Pinocchio ns, ours ns) for rnea/τ, crba/M, gravity/g, fk, timed in one process, alternately."""
     if not (PIN_INC / "pinocchio").is_dir():
         print("  (no Pinocchio headers in the pin wheel: skipped)")
         return None
-    out = _run_c(pinocchio_source(model), [], PIN_FLAGS, tmp, f"pin_{model.id}", cxx=True)
+    ours = {k: e["c"]["symbol"] for k, e in entries.items()}
+    objects = []
+    for e in entries.values():  # our C compiled as C (-O3), linked into the C++ timing loop
+        obj = tmp / f"{e['name']}_pin.o"
+        subprocess.run(["gcc", "-std=c99", "-O3", "-c", str(ROOT / e["c"]["source"]), "-o", str(obj)], check=True)
+        objects.append(str(obj))
+    include = sorted({f"-I{(ROOT / e['c']['header']).parent}" for e in entries.values()})
+    out = _run_c(pinocchio_source(model, ours), objects, PIN_FLAGS + include, tmp, f"pin_{model.id}", cxx=True)
     lines = dict(line.split(None, 1) for line in out.strip().splitlines())
     # same state through our generated C: the two models must agree before timing means anything
     n = model.dof
     q0, v0, a0 = np.linspace(-1.0, 1.2, n), np.linspace(0.5, -0.7, n), np.linspace(0.3, 0.9, n)
-    ours = _call_c(tau_entry, tmp, q0, v0, a0)
+    mine = _call_c(entries["tau"], tmp, q0, v0, a0)
     theirs = np.array(lines["check"].split(), float)
-    error = float(np.max(np.abs(ours - theirs)) / max(1.0, float(np.max(np.abs(theirs)))))
+    error = float(np.max(np.abs(mine - theirs)) / max(1.0, float(np.max(np.abs(theirs)))))
     if error > 1e-9:
         raise SystemExit(f"Pinocchio model of {model.id} disagrees with our tau ({error:.2e}): not timed")
-    return {k: float(v) for k, v in lines.items() if k != "check"}
+    return {k: tuple(float(x) for x in v.split()) for k, v in lines.items() if k != "check"}
 
 
 def _call_c(entry, tmp, *arrays) -> np.ndarray:
@@ -318,14 +341,15 @@ def main() -> None:
         print("\nPinocchio C++ (header-only, -O3), same model numbers, same machine:")
         robots = [(numeric(load("puma560")), "puma560")] + ([(arm[0], "xarm7")] if arm else [])
         for model, prefix in robots:
-            pin_times = time_pinocchio(model, manifest[f"{prefix}_tau"], tmp)
+            entries = {"tau": manifest[f"{prefix}_tau"], "M": manifest[f"{prefix}_m"],
+                       "g": manifest[f"{prefix}_g"], "fk": manifest[f"{prefix}_fk"]}
+            pin_times = time_pinocchio(model, entries, tmp)
             if not pin_times:
                 continue
-            mine = {"rnea": f"{prefix}_tau", "crba": f"{prefix}_m", "gravity": f"{prefix}_g", "fk": f"{prefix}_fk"}
-            for algo, ours_name in mine.items():
-                o3 = time_ours(manifest[ours_name], fns[ours_name], ["-O3"], tmp)
-                print(f"  {prefix:<8} {algo:<8} pinocchio {pin_times[algo]:8.1f} ns   ours ({ours_name}) "
-                      f"{o3:8.1f} ns   ratio {pin_times[algo] / o3:5.1f}")
+            for algo, quantity in (("rnea", "tau"), ("crba", "M"), ("gravity", "g"), ("fk", "fk")):
+                theirs, mine = pin_times[algo]
+                print(f"  {prefix:<8} {algo:<8} pinocchio {theirs:8.1f} ns   ours ({entries[quantity]['name']}) "
+                      f"{mine:8.1f} ns   ratio {theirs / mine:5.1f}")
 
 
 if __name__ == "__main__":

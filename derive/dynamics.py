@@ -13,12 +13,16 @@ import sympy as sp
 
 from .model import Model
 from .program import Program
-from .rnea import Chain, newton_euler, rnea
+from .rnea import Chain, newton_euler, newton_euler_classical, rnea
 
 
 def tau(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
-    """Joint-side torques/forces for the model's symbols q, q̇, q̈."""
-    return rnea(model, motors=motors, program=program).tau
+    """Joint-side torques/forces for the model's symbols q, q̇, q̈.
+
+    By the classical arrangement of the recursion (what is emitted; equal to the
+    thesis's Ad/ad/ad* form of :func:`derive.rnea.rnea`, which the tests prove).
+    """
+    return newton_euler_classical(Chain.of(model, motors=motors), program=program).tau
 
 
 def forces(model: Model, motors: bool = True) -> tuple[sp.Matrix, ...]:
@@ -29,21 +33,31 @@ def forces(model: Model, motors: bool = True) -> tuple[sp.Matrix, ...]:
 def gravity_vector(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
     """G(q) = τ(q, 0, 0)."""
     zero = [0] * model.dof
-    return rnea(model, qd=zero, qdd=zero, motors=motors, program=program).tau
+    return newton_euler_classical(Chain.of(model, motors=motors), qd=zero, qdd=zero, program=program).tau
 
 
-def mass_matrix(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
-    """M(q), column by column from the recursion with unit accelerations and no gravity."""
-    return _mass_matrix(Chain.of(model, motors=motors), program)
+def mass_matrix(model: Model, motors: bool = True, program: Program | None = None,
+                both_triangles: bool = False) -> sp.Matrix:
+    """M(q), column by column from the recursion with unit accelerations and no gravity.
+
+    Column j gives M_ij for i ≥ j; the upper triangle is its mirror image, so the
+    inward pass of column j stops at joint j (half the work).  ``both_triangles``
+    takes the upper triangle from the recursion too: the tests prove the two equal.
+    """
+    return _mass_matrix(Chain.of(model, motors=motors), program, both_triangles)
 
 
-def _mass_matrix(chain: Chain, program: Program | None) -> sp.Matrix:
+def _mass_matrix(chain: Chain, program: Program | None, both_triangles: bool = False) -> sp.Matrix:
     n = chain.model.dof
     zero = [0] * n
-    columns = [newton_euler(chain, qd=zero, qdd=_unit(n, j), gravity=(0, 0, 0), program=program).tau
+    columns = [newton_euler_classical(chain, qd=zero, qdd=_unit(n, j), gravity=(0, 0, 0), program=program).tau
                for j in range(n)]
-    # Both triangles come from the recursion; their equality is tested, not imposed.
-    return sp.Matrix.hstack(*columns)
+    M = sp.Matrix.hstack(*columns)
+    if not both_triangles:
+        for j in range(n):
+            for i in range(j):
+                M[i, j] = M[j, i]
+    return M
 
 
 def christoffel(M: sp.Matrix, q) -> list[list[list[sp.Expr]]]:
@@ -94,7 +108,7 @@ def forward_dynamics(model: Model, applied, motors: bool = True, program: Progra
     """
     n, zero = model.dof, [0] * model.dof
     chain = Chain.of(model, motors=motors)
-    bias = newton_euler(chain, qdd=zero, program=program).tau  # C q̇ + G
+    bias = newton_euler_classical(chain, qdd=zero, program=program).tau  # C q̇ + G
     M = _mass_matrix(chain, program)
     keep = program.let if program is not None else (lambda e: e)
     rhs = [keep(sp.sympify(a) - b) for a, b in zip(applied, bias)]

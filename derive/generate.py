@@ -20,6 +20,7 @@ from .emit import emit_all
 from .report import dynamics_report, kinematics_report
 from .opcount import ops_md
 from .plots import figures
+from .scaling import products as scaling_products
 from .thesis.outputs import products as thesis_products
 from .trajectory import products as trajectory_products
 
@@ -41,6 +42,8 @@ def products(progress: Callable[[str], None] = lambda _: None) -> dict[str, str 
     out.update(emit_all(functions(), progress))
     progress("operation counts")
     out["ops.md"] = ops_md(out["manifest.json"])
+    progress("scaling study: random chains of 2 to 12 joints")
+    out.update(scaling_products())
     progress("thesis diff: checking every transcribed formula")
     out.update(thesis_products())
     progress("trajectories of thesis 3.3-3.4: joint motion, torques, figures")

@@ -232,8 +232,19 @@ def numeric(model: Model, keep=()) -> Model:
     """
     keep = set(keep)
     values = {s: v for s, v in model.values if s not in keep}
-    kept = tuple((s, v) for s, v in model.values if s in keep)
+    kept = tuple((s, _closed(v, values)) for s, v in model.values if s in keep)
     return dataclasses.replace(substitute(model, values), values=kept)
+
+
+def _closed(value, values: dict) -> sp.Expr:
+    """``value`` with the named values substituted until none is left (they may refer to each other)."""
+    value = sp.sympify(value)
+    for _ in range(len(values) + 1):
+        nxt = value.xreplace(values)
+        if nxt == value:
+            return value
+        value = nxt
+    return value
 
 
 INERTIAL_NAMES = ("Ixx", "Ixy", "Ixz", "Iyy", "Iyz", "Izz", "mx", "my", "mz", "m")
@@ -242,15 +253,38 @@ INERTIAL_NAMES = ("Ixx", "Ixy", "Ixz", "Iyy", "Iyz", "Izz", "mx", "my", "mz", "m
 def inertial_symbols(model: Model) -> tuple[sp.Symbol, ...]:
     """The 10 n standard inertial parameters, link by link: Ixx1 … Izz1, mx1, my1, mz1, m1, …
 
-    Inertia about the origin of the link's parameter frame, first moment m·c.
+    Inertia about the origin of the joint frame, first moment m·c in the joint
+    frame (Khalil's standard parameters; for a standard-DH table, whose link data
+    are given in DH frame j, they are the same data moved into the joint frame).
     """
     return tuple(sp.Symbol(f"{name}{j}", real=True) for j in range(1, model.dof + 1) for name in INERTIAL_NAMES)
+
+
+def joint_frame_link(link: Link) -> Link:
+    """The same link with its ten parameters expressed in the joint frame (``frame`` = identity).
+
+    With the parameter frame F = [R, p] in the joint frame: h_j = R h + m p and
+    I_j = R I Rᵀ − [p][R h] − [R h + m p][p]  (parallel axes for the first moment),
+    i.e. J_j = Ad(F⁻¹)ᵀ J Ad(F⁻¹).
+    """
+    F = sp.Matrix(link.frame)
+    if F == sp.eye(4):
+        return link
+    R, p = F[:3, :3], F[:3, 3]
+    m, h, I = link.mass, R * sp.Matrix(link.first_moment), R * sp.Matrix(link.inertia_origin) * R.T
+    P = g.skew(p)
+    h_j = h + m * p
+    I_j = sp.expand(I - P * g.skew(h) - g.skew(h) * P - m * P * P)
+    com = None if link.com is None else Matrix(R * sp.Matrix(link.com) + p)
+    inertia = None if link.inertia is None else Matrix(sp.expand(R * sp.Matrix(link.inertia) * R.T))
+    return dataclasses.replace(link, first_moment=Matrix(h_j), inertia_origin=Matrix(I_j), com=com,
+                               inertia=inertia, frame=Matrix(sp.eye(4)))
 
 
 def symbolic_inertia(model: Model) -> Model:
     """The same robot with every link's ten inertial parameters as symbols.
 
-    The symbols (see :func:`inertial_symbols`) are appended to the parameters;
+    The symbols (see :func:`inertial_symbols`: about the joint frame) are appended to the parameters;
     their numeric values, computed from the model's links, join the named
     values, so ``numeric`` of the result is the original robot again.
     """
@@ -262,7 +296,7 @@ def symbolic_inertia(model: Model) -> Model:
     joints, values = [], []
     for j, joint in enumerate(model.joints):
         Ixx, Ixy, Ixz, Iyy, Iyz, Izz, mx, my, mz, m = syms[10 * j:10 * j + 10]
-        link = joint.link
+        link = joint_frame_link(joint.link)
         I, h = link.inertia_origin, link.first_moment
         values += [(Ixx, I[0, 0]), (Ixy, I[0, 1]), (Ixz, I[0, 2]), (Iyy, I[1, 1]), (Iyz, I[1, 2]),
                    (Izz, I[2, 2]), (mx, h[0]), (my, h[1]), (mz, h[2]), (m, link.mass)]

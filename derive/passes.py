@@ -44,6 +44,10 @@ def lower(fn: Function) -> Lowered:
     aliases = _resolve_aliases(defs)
     defs = {s: e.xreplace(aliases) for s, e in defs.items() if s not in aliases}
     outputs = [e.xreplace(aliases) for e in outputs]
+    factored = _Factoring(defs)
+    defs = {s: factored(e) for s, e in defs.items()}
+    outputs = [factored(e) for e in outputs]
+    defs.update(factored.defs)
     order = _needed_in_order(defs, outputs)
     rename = {s: sp.Symbol(f"t{i}", real=True) for i, s in enumerate(order)}
     temporaries = tuple((rename[s], defs[s].xreplace(rename)) for s in order)
@@ -55,6 +59,67 @@ def lower(fn: Function) -> Lowered:
         matrices.append(sp.Matrix(r, c, flat[k:k + r * c]))
         k += r * c
     return Lowered(fn, temporaries, tuple(matrices), checks)
+
+
+class _Factoring:
+    """Common factors of a sum taken out: ``c x + c y`` → ``c u`` with a new ``u = x + y``.
+
+    CSE shares whole subexpressions but never distributes; here a number or a
+    symbol that multiplies two or more terms of one sum is factored out (the
+    one shared by most terms first, repeatedly), which saves one
+    multiplication per extra term.  The inner sums become new temporaries,
+    so no unevaluated product is left for a later rewrite to re-distribute.
+    """
+
+    def __init__(self, existing: dict):
+        self.defs: dict[sp.Symbol, sp.Expr] = {}
+        self._names = sp.numbered_symbols("_fac", real=True)
+        self._memo: dict[sp.Expr, sp.Expr] = {}
+        # an inner sum that is already a temporary (or its negative) reuses it
+        self._named: dict[sp.Expr, sp.Expr] = {}
+        for s, e in existing.items():
+            self._named.setdefault(e, s)
+            self._named.setdefault(-e, -s)
+
+    def __call__(self, e: sp.Expr) -> sp.Expr:
+        if e.is_Atom:
+            return e
+        known = self._memo.get(e)
+        if known is None:
+            args = [self(a) for a in e.args]
+            known = self._sum(args) if isinstance(e, sp.Add) else e.func(*args)
+            self._memo[e] = known
+        return known
+
+    def _sum(self, terms: list) -> sp.Expr:
+        counts: dict = {}
+        for t in terms:
+            c, rest = t.as_coeff_Mul()
+            keys = {f for f in sp.Mul.make_args(rest) if f.is_Symbol}
+            if c not in (1, -1):
+                keys.add(abs(c))
+            for k in keys:
+                counts[k] = counts.get(k, 0) + 1
+        shared = [k for k, n in counts.items() if n >= 2]
+        if not shared:
+            return sp.Add(*terms)
+        k = min(shared, key=lambda k: (-counts[k], not k.is_Number, sp.default_sort_key(k)))
+        inside, outside = [], []
+        for t in terms:
+            c, rest = t.as_coeff_Mul()
+            if (k.is_Number and abs(c) == k) or (k.is_Symbol and k in sp.Mul.make_args(rest)):
+                inside.append(t / k)
+            else:
+                outside.append(t)
+        inner = self._sum(inside)
+        if not inner.is_Atom:
+            name = self._named.get(inner)
+            if name is None:
+                name = self._named[inner] = next(self._names)
+                self._named[-inner] = -name
+                self.defs[name] = inner
+            inner = name
+        return k * inner + (self._sum(outside) if outside else 0)
 
 
 def _resolve_aliases(defs: dict) -> dict:

@@ -30,10 +30,12 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from .geometry import rot, skew
 from .kinematics import local_transforms
 from .model import Joint, Model
 from .program import Program
-from .spatial import Ad, Ad_star, ad, ad_star, inverse_transform, link_inertia, screw, twist
+from .spatial import (Ad, Ad_star, ad, ad_star, inverse_transform, link_inertia, screw, twist, twist_to_child,
+                      wrench_to_parent)
 
 
 @dataclass(frozen=True)
@@ -46,7 +48,10 @@ class Chain:
     X_star: tuple[sp.Matrix, ...]  # Ad*(T_{i−1,i}⁻¹) = Xᵀ: wrenches of frame i into frame i−1
     S: tuple[sp.Matrix, ...]  # joint screws in their own frames
     J: tuple[sp.Matrix, ...]  # link spatial inertias in the joint frames
-    rotor: tuple[tuple | None, ...]  # (k_r, Ad(home⁻¹), its transpose, J_rotor, S_rotor) per joint
+    rotor: tuple[tuple | None, ...]  # (k_r, home steps, J_rotor, S_rotor) per joint
+    # T_{i−1,i} = home · motion as ((R_home, t_home), (R_motion, t_motion)): what the
+    # recursion applies, step by step (the same maps as X and X_star)
+    steps: tuple[tuple[tuple[sp.Matrix, sp.Matrix], ...], ...] = ()
 
     @classmethod
     def of(cls, model: Model, q=None, motors: bool = True) -> "Chain":
@@ -54,16 +59,21 @@ class Chain:
         subs = dict(zip(model.q, q))
         T = tuple(A.xreplace(subs) for A in local_transforms(model))
         X = tuple(Ad(inverse_transform(Ti)) for Ti in T)
-        rotor = []
-        for j in model.joints:
+        rotor, steps = [], []
+        for j, qj in zip(model.joints, q):
+            home = ((sp.Matrix(j.local.rotation), sp.Matrix(j.local.xyz)),)
+            if j.revolute:
+                motion = (rot(j.local.axis, qj), sp.zeros(3, 1))
+            else:
+                motion = (sp.eye(3), sp.Matrix(j.local.axis) * qj)
+            steps.append(home + (motion,))
             if motors and j.motor is not None:
-                Xh = Ad(inverse_transform(j.local.home))
-                rotor.append((j.motor.gear_ratio, Xh, Xh.T, rotor_inertia(j), rotor_screw(j)))
+                rotor.append((j.motor.gear_ratio, home, rotor_inertia(j), rotor_screw(j)))
             else:
                 rotor.append(None)
         return cls(model, T, X, tuple(x.T for x in X),
                    tuple(screw(j.local.axis, j.revolute) for j in model.joints),
-                   tuple(link_inertia(j.link) for j in model.joints), tuple(rotor))
+                   tuple(link_inertia(j.link) for j in model.joints), tuple(rotor), tuple(steps))
 
 
 @dataclass(frozen=True)
@@ -127,15 +137,16 @@ def newton_euler(chain: Chain, qd=None, qdd=None, gravity=None, f_ext=None, qd_r
     V_prev, W_prev, Vd_prev = sp.zeros(6, 1), sp.zeros(6, 1), twist((0, 0, 0), -g)
     V, W, acc, Vd, rotor_F = [], [], [], [], []
     for i in range(n):
-        Vi = keep(X[i] * V_prev + S[i] * qd[i])
-        Wi = Vi if qd_right is None else keep(X[i] * W_prev + S[i] * qd_r[i])
+        steps = chain.steps[i]
+        Vi = keep(twist_to_child(steps, V_prev) + S[i] * qd[i])
+        Wi = Vi if qd_right is None else keep(twist_to_child(steps, W_prev) + S[i] * qd_r[i])
         ai = -ad(S[i] * qd[i]) * Wi
-        Vdi = keep(X[i] * Vd_prev + S[i] * qdd[i] + ai)
+        Vdi = keep(twist_to_child(steps, Vd_prev) + S[i] * qdd[i] + ai)
         if chain.rotor[i] is not None:
-            k, Xh, _, Jr, Sr = chain.rotor[i]
-            Vr = Xh * V_prev + Sr * k * qd[i]
-            Wr = Vr if qd_right is None else Xh * W_prev + Sr * k * qd_r[i]
-            Vdr = Xh * Vd_prev + Sr * k * qdd[i] - ad(Sr * k * qd[i]) * Wr
+            k, home, Jr, Sr = chain.rotor[i]
+            Vr = twist_to_child(home, V_prev) + Sr * k * qd[i]
+            Wr = Vr if qd_right is None else twist_to_child(home, W_prev) + Sr * k * qd_r[i]
+            Vdr = twist_to_child(home, Vd_prev) + Sr * k * qdd[i] - ad(Sr * k * qd[i]) * Wr
             rotor_F.append(keep(Jr * Vdr - ad_star(Vr) * (Jr * Wr)))
         else:
             rotor_F.append(None)
@@ -152,15 +163,131 @@ def newton_euler(chain: Chain, qd=None, qdd=None, gravity=None, f_ext=None, qd_r
         J = chain.J[i]
         Fi = J * Vd[i] - ad_star(V[i]) * (J * W[i])
         if i + 1 < n:
-            Fi += chain.X_star[i + 1] * F_next
+            Fi += wrench_to_parent(chain.steps[i + 1], F_next)
             if rotor_F[i + 1] is not None:
-                Fi += chain.rotor[i + 1][2] * rotor_F[i + 1]
+                Fi += wrench_to_parent(chain.rotor[i + 1][1], rotor_F[i + 1])
         else:
             Fi += F_next
         F[i] = Fi = keep(Fi)
         tau[i] = (S[i].T * Fi)[0]
         if rotor_F[i] is not None:
-            k, Sr = chain.rotor[i][0], chain.rotor[i][4]
+            k, Sr = chain.rotor[i][0], chain.rotor[i][3]
             tau[i] += k * (Sr.T * rotor_F[i])[0]
         F_next = Fi
     return NewtonEuler(chain.T, S, tuple(V), tuple(acc), tuple(Vd), tuple(F), tuple(rotor_F), tau)
+
+
+@dataclass(frozen=True)
+class Classical:
+    """What the classical recursion computes, per link in joint order (frame i coordinates)."""
+
+    w: tuple[sp.Matrix, ...]  # angular velocity ω_i
+    wd: tuple[sp.Matrix, ...]  # angular acceleration ω̇_i
+    acc: tuple[sp.Matrix, ...]  # classical acceleration of the origin of frame i (gravity included)
+    F: tuple[sp.Matrix, ...]  # wrench (moment, force) of link i−1 on link i, as in NewtonEuler
+    tau: sp.Matrix
+
+
+def velocity_matrix(w, wd) -> sp.Matrix:
+    """U = [ω̇] + [ω]²: U r is the acceleration of a point at r relative to a moving origin."""
+    W = skew(list(w))
+    return skew(list(wd)) + W * W
+
+
+def newton_euler_classical(chain: Chain, qd=None, qdd=None, gravity=None, f_ext=None,
+                           program: Program | None = None) -> Classical:
+    """The recursion of :func:`newton_euler` in classical vectors: what is emitted.
+
+    Same physics, same frames, same results as the thesis's Ad/ad/ad* form
+    (proven equal in the tests); it carries ω, ω̇ and the classical
+    acceleration a of each frame origin instead of the twist and its
+    derivative, so the linear velocity is never formed (Luh–Walker–Paul, in
+    the "customised" arrangement of Khalil–Kleinfinger):
+
+        outward   a_i = Rᵀ (a_{i−1} + U_{i−1} t_i),  U = [ω̇] + [ω]²,
+                  ω_i = Rᵀ ω_{i−1} + z q̇_i,  ω̇_i = Rᵀ ω̇_{i−1} + z q̈_i + (Rᵀ ω_{i−1}) × z q̇_i
+                  (a prismatic joint adds U z q + 2 ω × z q̇ + z q̈ to a instead);
+        link i    f = m a + U h,  n = I_o ω̇ + ω × (I_o ω) + h × a   (h = m c, I_o about the origin);
+        inward    F_i = (n, f) + the child's wrench moved by wrench_to_parent,  τ_i = Sᵀ F_i.
+
+    Gravity enters as a_0 = −g.  Rotors (see the module docstring) are bodies in a
+    frame fixed to link i − 1 at joint i, spinning at k_r q̇_i about the joint axis.
+    """
+    model = chain.model
+    n = model.dof
+    qd = list(model.qd if qd is None else qd)
+    qdd = list(model.qdd if qdd is None else qdd)
+    g = sp.Matrix(model.gravity if gravity is None else gravity)
+    keep = program.let_matrix if program is not None else (lambda M: M)
+
+    w, wd, acc = sp.zeros(3, 1), sp.zeros(3, 1), -g
+    W, WD, A, rotor_F = [], [], [], []
+    for i, joint in enumerate(model.joints):
+        (Rh, th), (Rm, tm) = chain.steps[i]
+        z = sp.Matrix(joint.local.axis)
+        U = keep(velocity_matrix(w, wd))
+        a_h = acc + U * th if any(x != 0 for x in th) else acc
+        w_h, wd_h, a_h = Rh.T * w, Rh.T * wd, Rh.T * a_h
+        if chain.rotor[i] is not None:
+            k, _, Jr, _ = chain.rotor[i]
+            w_r = w_h + z * k * qd[i]
+            wd_r = wd_h + z * k * qdd[i] + w_h.cross(z * k * qd[i])
+            rotor_F.append(keep(_body_wrench(Jr, w_r, wd_r, a_h, keep)))
+        else:
+            rotor_F.append(None)
+        if joint.revolute:
+            w0 = Rm.T * w_h
+            w = keep(w0 + z * qd[i])
+            wd = keep(Rm.T * wd_h + z * qdd[i] + w0.cross(z * qd[i]))
+            acc = keep(Rm.T * a_h)
+        else:
+            U_h = velocity_matrix(w_h, wd_h)
+            w, wd = w_h, wd_h
+            acc = keep(a_h + U_h * tm + 2 * w_h.cross(z * qd[i]) + z * qdd[i])
+        W.append(w), WD.append(wd), A.append(acc)
+
+    F = [None] * n
+    tau = sp.zeros(n, 1)
+    F_next = None if f_ext is None else _tool_wrench(model, f_ext)
+    for i in reversed(range(n)):
+        Fi = _body_wrench(chain.J[i], W[i], WD[i], A[i], keep)
+        if i + 1 < n:
+            moved = wrench_to_parent(chain.steps[i + 1], F_next)
+            Fi += sp.Matrix.vstack(moved[:3, :], keep(moved[3:, :]))
+            if rotor_F[i + 1] is not None:
+                Fi += wrench_to_parent(chain.rotor[i + 1][1], rotor_F[i + 1])
+        elif F_next is not None:
+            Fi += F_next
+        F[i] = Fi = keep(Fi)
+        tau[i] = (chain.S[i].T * Fi)[0]
+        if rotor_F[i] is not None:
+            k, Sr = chain.rotor[i][0], chain.rotor[i][3]
+            tau[i] += k * (Sr.T * rotor_F[i])[0]
+        F_next = Fi
+    return Classical(tuple(W), tuple(WD), tuple(A), tuple(F), tau)
+
+
+def _body_wrench(J: sp.Matrix, w, wd, a, keep=lambda M: M) -> sp.Matrix:
+    """(n, f) = (I_o ω̇ + ω × (I_o ω) + h × a, m a + U h) from J = [[I_o, [h]], [−[h], m 1]].
+
+    I_o ω̇ + ω × (I_o ω) is linear in the six inertia entries, with coefficients
+    that are entries of U = [ω̇] + [ω]² (Khalil–Kleinfinger): for x,
+    XX ω̇x − XY U₃₁ + XZ U₂₁ + YZ (U₂₂ − U₃₃) + (ZZ − YY) ωy ωz, and cyclically —
+    U is formed for the force anyway, so I_o ω never is.
+    """
+    I, m = J[:3, :3], J[3, 3]
+    h = sp.Matrix([J[2, 4], J[0, 5], J[1, 3]])
+    U = keep(velocity_matrix(w, wd))
+    f = m * a + U * h
+    gyro = []
+    for x, y, z in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        gyro.append(I[x, x] * wd[x] - I[x, y] * U[z, x] + I[x, z] * U[y, x] + I[y, z] * (U[y, y] - U[z, z])
+                    + (I[z, z] - I[y, y]) * w[y] * w[z])
+    moment = sp.Matrix(gyro) + h.cross(a)
+    return sp.Matrix.vstack(moment, f)
+
+
+def _tool_wrench(model: Model, f_ext) -> sp.Matrix:
+    """The end-effector wrench, given in the tool frame, on the last link in frame n."""
+    tool = sp.Matrix(model.tool)
+    return wrench_to_parent(((tool[:3, :3], tool[:3, 3]),), sp.Matrix(f_ext))

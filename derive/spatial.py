@@ -22,7 +22,7 @@ import sympy as sp
 from .geometry import exp_twist, inverse_transform, skew
 
 __all__ = ["skew", "twist", "exp_twist", "Ad", "Ad_star", "ad", "ad_star", "spatial_inertia",
-           "inverse_transform", "screw", "link_inertia"]
+           "inverse_transform", "screw", "link_inertia", "twist_to_child", "wrench_to_parent"]
 
 
 def twist(w, v) -> sp.Matrix:
@@ -46,6 +46,35 @@ def Ad(G) -> sp.Matrix:
 def Ad_star(G) -> sp.Matrix:
     """Dual adjoint, the transpose of Ad(G) (thesis 2.3.1 (4))."""
     return Ad(G).T
+
+
+def twist_to_child(steps, V) -> sp.Matrix:
+    """Ad(T⁻¹) V for T = G_1 G_2 … given as ``steps`` ((R_1, t_1), (R_2, t_2), …).
+
+    The same map as ``Ad(inverse_transform(T)) * V``, applied step by step:
+    ω' = Rᵀ ω, v' = Rᵀ (v + ω × t).  With the constant home pose and the joint
+    motion as separate steps, exact zeros and ±1 of the geometry stay visible
+    and no products of two rotations (sin² + cos²) are formed.
+    """
+    V = sp.Matrix(V)
+    w, v = V[:3, 0], V[3:, 0]
+    for R, t in steps:
+        if any(x != 0 for x in t):
+            v = v + w.cross(t)
+        w, v = R.T * w, R.T * v
+    return sp.Matrix.vstack(w, v)
+
+
+def wrench_to_parent(steps, F) -> sp.Matrix:
+    """Ad*(T⁻¹) F = Ad(T⁻¹)ᵀ F step by step: f' = R f, m' = R m + t × f' (last step first)."""
+    F = sp.Matrix(F)
+    m, f = F[:3, 0], F[3:, 0]
+    for R, t in reversed(steps):
+        f = R * f
+        m = R * m
+        if any(x != 0 for x in t):
+            m = m + sp.Matrix(t).cross(f)
+    return sp.Matrix.vstack(m, f)
 
 
 def ad(V) -> sp.Matrix:

@@ -116,7 +116,9 @@ def _properties_hold(model):
     G = dyn.gravity_vector(model)
     lg = lagrange(model)
     q, qd, qdd = model.q, sp.Matrix(model.qd), sp.Matrix(model.qdd)
-    assert trig_equal(M, M.T), "M is not symmetric"
+    both = dyn.mass_matrix(model, both_triangles=True)
+    assert trig_equal(both, both.T), "the recursion's M is not symmetric"
+    assert trig_equal(M, both), "the lower triangle is not the recursion's M"
     Mdot = sum((M.diff(qk) * qdk for qk, qdk in zip(q, qd)), sp.zeros(model.dof))
     assert trig_is_zero((Mdot - 2 * C) + (Mdot - 2 * C).T), "Ṁ − 2C is not skew-symmetric"
     tau = dyn.tau(model)

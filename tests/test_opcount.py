@@ -24,3 +24,15 @@ def test_thesis_method_table_counts_the_three_methods():
     for (what, _, counts), (_, _, fn) in zip(rows, thesis_method_functions()):
         ops = lower(fn).ops
         assert counts.split(" | ") == [str(ops[k]) for k in KINDS[:5]], what
+
+
+def test_symbolic_puma_tau_meets_the_op_count_target():
+    """60 symbolic inertial parameters: mul + add <= 630 (the best Python peer needs 512 + 454)."""
+    ops = next(e["ops"] for e in MANIFEST["functions"] if e["name"] == "puma560_sym_tau")
+    assert ops["mul"] + ops["add"] <= 630, ops
+
+
+def test_numeric_puma_tau_is_cheaper_than_the_symbolic_one():
+    num = next(e["ops"] for e in MANIFEST["functions"] if e["name"] == "puma560_tau")
+    sym = next(e["ops"] for e in MANIFEST["functions"] if e["name"] == "puma560_sym_tau")
+    assert num["mul"] + num["add"] < sym["mul"] + sym["add"]

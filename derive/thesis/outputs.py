@@ -65,14 +65,14 @@ def notation_text(value, section: str = ""):
 def _readable(expr: sp.Expr, section: str) -> sp.Expr:
     """Dynamics of the planar arm grouped as the thesis prints it: one coefficient per epsilon,
     omega product and g (the same value; kept only when shorter)."""
-    if not section.startswith(("3.2", "3.3", "3.4")) or sp.count_ops(expr) < 30:
+    if not section.startswith(("3.2", "3.3", "3.4")) or sp.count_ops(expr) < 12:
         return expr
     model = load("thesis_planar2")
     rates = set(model.qd) | set(model.qdd) | {s for s in model.parameters if s.name == "g"}
     if not expr.free_symbols & rates:
         return expr
     form = grouped(reduce_trig(expr) if trig_polynomial(expr) else expr, model)
-    return form if sp.count_ops(form) < sp.count_ops(expr) else expr
+    return form if sp.count_ops(form) <= sp.count_ops(expr) else expr
 
 
 def thesis_formula(entry: dict):

@@ -5,18 +5,18 @@
 
 int siciliano_planar2_g(const double *q, double *g)
 {
-    const double t0 = cos(q[1]);
-    const double t1 = sin(q[1]);
-    const double t2 = 9.81*sin(q[0]);
-    const double t3 = 9.81*cos(q[0]);
-    const double t4 = t0*t3 - t1*t2;
-    const double t5 = 25.0*t4;
-    const double t6 = 50.0*t1;
-    const double t7 = 50.0*t0;
-    const double t8 = t0*t2 + t1*t3;
-    const double t9 = t4*t7 + t6*t8;
-    const double t10 = 30.0*t3 + t5 + t9;
+    const double t0 = sin(q[1]);
+    const double t1 = 50.0*t0;
+    const double t2 = cos(q[1]);
+    const double t3 = 50.0*t2;
+    const double t4 = 9.81*sin(q[0]);
+    const double t5 = 9.81*cos(q[0]);
+    const double t6 = t0*t5 + t2*t4;
+    const double t7 = -t0*t4 + t2*t5;
+    const double t8 = t1*t6 + t3*t7;
+    const double t9 = 25.0*t7;
+    const double t10 = 30.0*t5 + t8 + t9;
     g[0] = t10;
-    g[1] = t5;
+    g[1] = t9;
     return 0;
 }

@@ -13,10 +13,10 @@ int siciliano_planar2_m(const double *q, double *M)
     const double t5 = 25.0*t0;
     const double t6 = t5 + 22.5;
     const double t7 = t4 + t6 + 27.51;
-    const double t8 = t5 + 23.5;
+    const double t8 = t6 + 1.0;
     M[0] = t7 + 100.0;
     M[1] = t8;
-    M[2] = t6 + 1.0;
+    M[2] = t8;
     M[3] = 122.5;
     return 0;
 }

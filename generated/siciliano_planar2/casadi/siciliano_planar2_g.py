@@ -12,20 +12,20 @@ import casadi
 
 def _build():
     q = casadi.SX.sym("q", 2)
-    t0 = casadi.cos(q[1])
-    t1 = casadi.sin(q[1])
-    t2 = 9.81*casadi.sin(q[0])
-    t3 = 9.81*casadi.cos(q[0])
-    t4 = t0*t3 - t1*t2
-    t5 = 25*t4
-    t6 = 50*t1
-    t7 = 50*t0
-    t8 = t0*t2 + t1*t3
-    t9 = t4*t7 + t6*t8
-    t10 = 30*t3 + t5 + t9
+    t0 = casadi.sin(q[1])
+    t1 = 50*t0
+    t2 = casadi.cos(q[1])
+    t3 = 50*t2
+    t4 = 9.81*casadi.sin(q[0])
+    t5 = 9.81*casadi.cos(q[0])
+    t6 = t0*t5 + t2*t4
+    t7 = -t0*t4 + t2*t5
+    t8 = t1*t6 + t3*t7
+    t9 = 25*t7
+    t10 = 30*t5 + t8 + t9
     g = casadi.SX.zeros(2, 1)
     g[0, 0] = t10
-    g[1, 0] = t5
+    g[1, 0] = t9
     return casadi.Function("siciliano_planar2_g", [q], [casadi.densify(g)], ["q"], ["g"])
 
 

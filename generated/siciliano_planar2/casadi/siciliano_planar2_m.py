@@ -20,11 +20,11 @@ def _build():
     t5 = 25*t0
     t6 = t5 + 22.5
     t7 = t4 + t6 + 27.51
-    t8 = t5 + 23.5
+    t8 = t6 + 1
     M = casadi.SX.zeros(2, 2)
     M[0, 0] = t7 + 100
     M[0, 1] = t8
-    M[1, 0] = t6 + 1
+    M[1, 0] = t8
     M[1, 1] = 122.5
     return casadi.Function("siciliano_planar2_m", [q], [casadi.densify(M)], ["q"], ["M"])
 

@@ -5,18 +5,18 @@ function [g] = siciliano_planar2_g(q)
 %   vectors of their symbols in the order listed, outputs matrices of the shapes listed.
 %   input q[2]: theta1, theta2
 %   output g[2x1]
-  t0 = cos(q(2));
-  t1 = sin(q(2));
-  t2 = 9.81*sin(q(1));
-  t3 = 9.81*cos(q(1));
-  t4 = t0.*t3 - t1.*t2;
-  t5 = 25*t4;
-  t6 = 50*t1;
-  t7 = 50*t0;
-  t8 = t0.*t2 + t1.*t3;
-  t9 = t4.*t7 + t6.*t8;
-  t10 = 30*t3 + t5 + t9;
+  t0 = sin(q(2));
+  t1 = 50*t0;
+  t2 = cos(q(2));
+  t3 = 50*t2;
+  t4 = 9.81*sin(q(1));
+  t5 = 9.81*cos(q(1));
+  t6 = t0.*t5 + t2.*t4;
+  t7 = -t0.*t4 + t2.*t5;
+  t8 = t1.*t6 + t3.*t7;
+  t9 = 25*t7;
+  t10 = 30*t5 + t8 + t9;
   g = zeros(2, 1);
   g(1, 1) = t10;
-  g(2, 1) = t5;
+  g(2, 1) = t9;
 end

@@ -7,21 +7,22 @@ int thesis_planar2_forces(const double *q, const double *qd, const double *qdd, 
 {
     const double t0 = sin(q[0]);
     const double t1 = sin(q[1]);
-    const double t2 = p[2]*p[0];
-    const double t3 = cos(q[1]);
-    const double t4 = p[4]*qdd[0];
-    const double t5 = p[4]*qd[0];
-    const double t6 = t3*t5;
-    const double t7 = p[7]*cos(q[0]);
+    const double t2 = cos(q[1]);
+    const double t3 = p[2]*p[0];
+    const double t4 = p[7]*cos(q[0]);
+    const double t5 = p[4]*qdd[0] + t4;
+    const double t6 = p[4]*qd[0];
+    const double t7 = t2*t6;
     const double t8 = p[7]*t0;
     const double t9 = p[3]*p[1];
     const double t10 = qd[0] + qd[1];
-    const double t11 = p[1]*(qd[1]*t6 + t1*t4 + t1*t7 + t3*t8) - t10*(p[1]*t6 + t10*t9);
-    const double t12 = t1*t5;
-    const double t13 = p[1]*t10*t12 + p[1]*(-qd[1]*t12 - t1*t8 + t3*t4 + t3*t7) + t9*(qdd[0] + qdd[1]);
-    f[0] = p[7]*p[0]*t0 - qd[0]*qd[0]*t2 - t1*t13 + t11*t3;
-    f[1] = qdd[0]*t2 + p[0]*t7 + t1*t11 + t13*t3;
+    const double t11 = p[1]*(qd[1]*t7 + t1*t5 + t2*t8) - t10*(p[1]*t7 + t10*t9);
+    const double t12 = t1*t6;
+    const double t13 = -qd[1]*t12 - t1*t8 + t10*t12 + t2*t5;
+    const double t14 = p[1]*t13 + t9*(qdd[0] + qdd[1]);
+    f[0] = p[7]*p[0]*t0 - qd[0]*qd[0]*t3 - t1*t14 + t11*t2;
+    f[1] = qdd[0]*t3 + p[0]*t4 + t1*t11 + t14*t2;
     f[2] = t11;
-    f[3] = t13;
+    f[3] = t14;
     return 0;
 }

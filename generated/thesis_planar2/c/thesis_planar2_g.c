@@ -5,20 +5,19 @@
 
 int thesis_planar2_g(const double *q, const double *p, double *g)
 {
-    const double t0 = sin(q[1]);
-    const double t1 = cos(q[1]);
+    const double t0 = cos(q[1]);
+    const double t1 = sin(q[1]);
     const double t2 = p[7]*sin(q[0]);
     const double t3 = p[7]*cos(q[0]);
-    const double t4 = t0*t3 + t1*t2;
+    const double t4 = t0*t3 - t1*t2;
     const double t5 = p[1]*t4;
-    const double t6 = t0*t5;
-    const double t7 = -t0*t2 + t1*t3;
-    const double t8 = p[1]*t7;
-    const double t9 = t1*t8;
-    const double t10 = p[0]*t3;
-    const double t11 = p[3]*t8;
-    const double t12 = p[4]*t6 + p[4]*t9 + p[2]*t10 + t11;
-    g[0] = t12;
-    g[1] = t11;
+    const double t6 = t0*t2 + t1*t3;
+    const double t7 = p[1]*t6;
+    const double t8 = t0*t5 + t1*t7;
+    const double t9 = p[0]*t3;
+    const double t10 = p[3]*t5;
+    const double t11 = p[4]*t8 + p[2]*t9 + t10;
+    g[0] = t11;
+    g[1] = t10;
     return 0;
 }

@@ -6,19 +6,19 @@
 int thesis_planar2_m(const double *q, const double *p, double *M)
 {
     const double t0 = sin(q[1]);
-    const double t1 = p[4]*t0;
-    const double t2 = cos(q[1]);
-    const double t3 = p[4]*t2;
-    const double t4 = p[3]*p[1];
-    const double t5 = p[6] + p[3]*p[3]*p[1];
-    const double t6 = t3*t4 + t5;
-    const double t7 = p[1]*t1;
-    const double t8 = p[1]*t3 + t4;
-    const double t9 = p[5] + p[2]*p[2]*p[0] + t1*t7 + t3*t8 + t6;
-    const double t10 = t3*t4 + t5;
-    M[0] = t9;
-    M[1] = t10;
-    M[2] = t6;
-    M[3] = t5;
+    const double t1 = cos(q[1]);
+    const double t2 = p[4]*t0;
+    const double t3 = p[1]*t2;
+    const double t4 = p[4]*t1;
+    const double t5 = p[3]*p[1];
+    const double t6 = p[1]*t4 + t5;
+    const double t7 = t0*t3 + t1*t6;
+    const double t8 = p[6] + p[3]*p[3]*p[1];
+    const double t9 = t4*t5 + t8;
+    const double t10 = p[5] + p[4]*t7 + p[2]*p[2]*p[0] + t9;
+    M[0] = t10;
+    M[1] = t9;
+    M[2] = t9;
+    M[3] = t8;
     return 0;
 }

@@ -5,30 +5,27 @@
 
 int thesis_planar2_tau(const double *q, const double *qd, const double *qdd, const double *p, double *tau)
 {
-    const double t0 = p[7]*cos(q[0]);
-    const double t1 = p[0]*t0;
-    const double t2 = cos(q[1]);
-    const double t3 = p[3]*p[1];
-    const double t4 = sin(q[1]);
-    const double t5 = p[4]*qdd[0];
-    const double t6 = p[7]*sin(q[0]);
-    const double t7 = p[4]*qd[0];
-    const double t8 = t4*t7;
-    const double t9 = -qd[1]*t8 + t0*t2 + t2*t5 - t4*t6;
-    const double t10 = p[1]*t9;
-    const double t11 = qd[0] + qd[1];
-    const double t12 = qdd[0] + qdd[1];
-    const double t13 = p[1]*t11*t8 + t10 + t12*t3;
-    const double t14 = t13*t2;
-    const double t15 = t2*t7;
-    const double t16 = p[1]*t15;
-    const double t17 = t11*t3 + t16;
-    const double t18 = qd[1]*t15 + t0*t4 + t2*t6 + t4*t5;
-    const double t19 = p[1]*t18 - t11*t17;
-    const double t20 = t19*t4;
-    const double t21 = p[3]*t10 + t12*(p[6] + p[3]*p[3]*p[1]) - t16*t8 + t17*t8;
-    const double t22 = p[4]*t14 + p[4]*t20 + p[2]*t1 + qdd[0]*(p[5] + p[2]*p[2]*p[0]) + t21;
-    tau[0] = t22;
-    tau[1] = t21;
+    const double t0 = cos(q[1]);
+    const double t1 = sin(q[1]);
+    const double t2 = p[7]*sin(q[0]);
+    const double t3 = -qd[0]*qd[0];
+    const double t4 = p[4]*t3 + t2;
+    const double t5 = p[7]*cos(q[0]);
+    const double t6 = p[4]*qdd[0] + t5;
+    const double t7 = t0*t6 - t1*t4;
+    const double t8 = p[1]*t7;
+    const double t9 = p[3]*p[1];
+    const double t10 = qdd[0] + qdd[1];
+    const double t11 = t10*t9 + t8;
+    const double t12 = t0*t4 + t1*t6;
+    const double t13 = qd[0] + qd[1];
+    const double t14 = -t13*t13;
+    const double t15 = p[1]*t12 + t14*t9;
+    const double t16 = t0*t11 + t1*t15;
+    const double t17 = p[0]*t5;
+    const double t18 = p[3]*t8 + t10*(p[6] + p[3]*p[3]*p[1]);
+    const double t19 = p[4]*t16 + p[2]*t17 + qdd[0]*(p[5] + p[2]*p[2]*p[0]) + t18;
+    tau[0] = t19;
+    tau[1] = t18;
     return 0;
 }

@@ -20,23 +20,24 @@ def _build():
     p = casadi.SX.sym("p", 9)
     t0 = casadi.sin(q[0])
     t1 = casadi.sin(q[1])
-    t2 = p[2]*p[0]
-    t3 = casadi.cos(q[1])
-    t4 = p[4]*qdd[0]
-    t5 = p[4]*qd[0]
-    t6 = t3*t5
-    t7 = p[7]*casadi.cos(q[0])
+    t2 = casadi.cos(q[1])
+    t3 = p[2]*p[0]
+    t4 = p[7]*casadi.cos(q[0])
+    t5 = p[4]*qdd[0] + t4
+    t6 = p[4]*qd[0]
+    t7 = t2*t6
     t8 = p[7]*t0
     t9 = p[3]*p[1]
     t10 = qd[0] + qd[1]
-    t11 = p[1]*(qd[1]*t6 + t1*t4 + t1*t7 + t3*t8) - t10*(p[1]*t6 + t10*t9)
-    t12 = t1*t5
-    t13 = p[1]*t10*t12 + p[1]*(-qd[1]*t12 - t1*t8 + t3*t4 + t3*t7) + t9*(qdd[0] + qdd[1])
+    t11 = p[1]*(qd[1]*t7 + t1*t5 + t2*t8) - t10*(p[1]*t7 + t10*t9)
+    t12 = t1*t6
+    t13 = -qd[1]*t12 - t1*t8 + t10*t12 + t2*t5
+    t14 = p[1]*t13 + t9*(qdd[0] + qdd[1])
     f = casadi.SX.zeros(4, 1)
-    f[0, 0] = p[7]*p[0]*t0 - qd[0]**2*t2 - t1*t13 + t11*t3
-    f[1, 0] = qdd[0]*t2 + p[0]*t7 + t1*t11 + t13*t3
+    f[0, 0] = p[7]*p[0]*t0 - qd[0]**2*t3 - t1*t14 + t11*t2
+    f[1, 0] = qdd[0]*t3 + p[0]*t4 + t1*t11 + t14*t2
     f[2, 0] = t11
-    f[3, 0] = t13
+    f[3, 0] = t14
     return casadi.Function("thesis_planar2_forces", [q, qd, qdd, p], [casadi.densify(f)], ["q", "qd", "qdd", "p"], ["f"])
 
 

@@ -14,22 +14,21 @@ import casadi
 def _build():
     q = casadi.SX.sym("q", 2)
     p = casadi.SX.sym("p", 9)
-    t0 = casadi.sin(q[1])
-    t1 = casadi.cos(q[1])
+    t0 = casadi.cos(q[1])
+    t1 = casadi.sin(q[1])
     t2 = p[7]*casadi.sin(q[0])
     t3 = p[7]*casadi.cos(q[0])
-    t4 = t0*t3 + t1*t2
+    t4 = t0*t3 - t1*t2
     t5 = p[1]*t4
-    t6 = t0*t5
-    t7 = -t0*t2 + t1*t3
-    t8 = p[1]*t7
-    t9 = t1*t8
-    t10 = p[0]*t3
-    t11 = p[3]*t8
-    t12 = p[4]*t6 + p[4]*t9 + p[2]*t10 + t11
+    t6 = t0*t2 + t1*t3
+    t7 = p[1]*t6
+    t8 = t0*t5 + t1*t7
+    t9 = p[0]*t3
+    t10 = p[3]*t5
+    t11 = p[4]*t8 + p[2]*t9 + t10
     g = casadi.SX.zeros(2, 1)
-    g[0, 0] = t12
-    g[1, 0] = t11
+    g[0, 0] = t11
+    g[1, 0] = t10
     return casadi.Function("thesis_planar2_g", [q, p], [casadi.densify(g)], ["q", "p"], ["g"])
 
 

@@ -15,21 +15,21 @@ def _build():
     q = casadi.SX.sym("q", 2)
     p = casadi.SX.sym("p", 9)
     t0 = casadi.sin(q[1])
-    t1 = p[4]*t0
-    t2 = casadi.cos(q[1])
-    t3 = p[4]*t2
-    t4 = p[3]*p[1]
-    t5 = p[6] + p[3]**2*p[1]
-    t6 = t3*t4 + t5
-    t7 = p[1]*t1
-    t8 = p[1]*t3 + t4
-    t9 = p[5] + p[2]**2*p[0] + t1*t7 + t3*t8 + t6
-    t10 = t3*t4 + t5
+    t1 = casadi.cos(q[1])
+    t2 = p[4]*t0
+    t3 = p[1]*t2
+    t4 = p[4]*t1
+    t5 = p[3]*p[1]
+    t6 = p[1]*t4 + t5
+    t7 = t0*t3 + t1*t6
+    t8 = p[6] + p[3]**2*p[1]
+    t9 = t4*t5 + t8
+    t10 = p[5] + p[4]*t7 + p[2]**2*p[0] + t9
     M = casadi.SX.zeros(2, 2)
-    M[0, 0] = t9
-    M[0, 1] = t10
-    M[1, 0] = t6
-    M[1, 1] = t5
+    M[0, 0] = t10
+    M[0, 1] = t9
+    M[1, 0] = t9
+    M[1, 1] = t8
     return casadi.Function("thesis_planar2_m", [q, p], [casadi.densify(M)], ["q", "p"], ["M"])
 
 

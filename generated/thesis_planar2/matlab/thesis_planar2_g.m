@@ -6,20 +6,19 @@ function [g] = thesis_planar2_g(q, p)
 %   input q[2]: theta1, theta2
 %   input p[9]: m1, m2, a1, a2, L1, Izz1, Izz2, g, L2
 %   output g[2x1]
-  t0 = sin(q(2));
-  t1 = cos(q(2));
+  t0 = cos(q(2));
+  t1 = sin(q(2));
   t2 = p(8).*sin(q(1));
   t3 = p(8).*cos(q(1));
-  t4 = t0.*t3 + t1.*t2;
+  t4 = t0.*t3 - t1.*t2;
   t5 = p(2).*t4;
-  t6 = t0.*t5;
-  t7 = -t0.*t2 + t1.*t3;
-  t8 = p(2).*t7;
-  t9 = t1.*t8;
-  t10 = p(1).*t3;
-  t11 = p(4).*t8;
-  t12 = p(5).*t6 + p(5).*t9 + p(3).*t10 + t11;
+  t6 = t0.*t2 + t1.*t3;
+  t7 = p(2).*t6;
+  t8 = t0.*t5 + t1.*t7;
+  t9 = p(1).*t3;
+  t10 = p(4).*t5;
+  t11 = p(5).*t8 + p(3).*t9 + t10;
   g = zeros(2, 1);
-  g(1, 1) = t12;
-  g(2, 1) = t11;
+  g(1, 1) = t11;
+  g(2, 1) = t10;
 end
