@@ -19,12 +19,12 @@ $(STAMP): pyproject.toml
 derive: $(STAMP)
 	$(PY) -m derive generate --out generated
 
-# The emitted .m files are run in GNU Octave by the tests.
+# The emitted .m files are run in GNU Octave by the tests, and the emitted C once under valgrind.
 octave:
-	@command -v octave-cli >/dev/null || { \
+	@command -v octave-cli >/dev/null && command -v valgrind >/dev/null || { \
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
 	  $$SUDO apt-get update -qq && \
-	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends octave >/dev/null; }
+	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends octave valgrind >/dev/null; }
 
 test: $(STAMP) octave
 	$(PY) -m pytest -q

@@ -37,14 +37,15 @@ def gravity_vector(model: Model, motors: bool = True, program: Program | None = 
 
 
 def mass_matrix(model: Model, motors: bool = True, program: Program | None = None,
-                both_triangles: bool = False) -> sp.Matrix:
+                both_triangles: bool = False, q=None) -> sp.Matrix:
     """M(q), column by column from the recursion with unit accelerations and no gravity.
 
     Column j gives M_ij for i ≥ j; the upper triangle is its mirror image, so the
     inward pass of column j stops at joint j (half the work).  ``both_triangles``
     takes the upper triangle from the recursion too: the tests prove the two equal.
+    ``q`` defaults to the model's symbols (numbers give M at that configuration).
     """
-    return _mass_matrix(Chain.of(model, motors=motors), program, both_triangles)
+    return _mass_matrix(Chain.of(model, q, motors=motors), program, both_triangles)
 
 
 def _mass_matrix(chain: Chain, program: Program | None, both_triangles: bool = False) -> sp.Matrix:
@@ -68,7 +69,8 @@ def christoffel(M: sp.Matrix, q) -> list[list[list[sp.Expr]]]:
             for i in range(n)]
 
 
-def coriolis_matrix(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
+def coriolis_matrix(model: Model, motors: bool = True, program: Program | None = None, q=None,
+                    qd=None) -> sp.Matrix:
     """The Christoffel C(q, q̇): C q̇ is the Coriolis/centrifugal torque, Ṁ − 2C is skew.
 
     The velocity torque h(q̇) = τ(q, q̇, 0) without gravity is a quadratic form,
@@ -76,14 +78,16 @@ def coriolis_matrix(model: Model, motors: bool = True, program: Program | None =
     polarisation Γ(q̇, e_j) = ½ (B(q̇, e_j) + B(e_j, q̇)), where B is the
     bilinear Newton–Euler recursion.  That is the matrix of the Christoffel
     symbols, obtained without differentiating M (see ``christoffel_coriolis``).
+    ``q``, ``qd`` default to the model's symbols (numbers give C at that state).
     """
     n, zero = model.dof, [0] * model.dof
-    chain = Chain.of(model, motors=motors)
+    chain = Chain.of(model, q, motors=motors)
+    qd = list(model.qd if qd is None else qd)
     columns = []
     for j in range(n):
         e = _unit(n, j)
-        left = newton_euler(chain, qd=model.qd, qd_right=e, qdd=zero, gravity=(0, 0, 0), program=program)
-        right = newton_euler(chain, qd=e, qd_right=model.qd, qdd=zero, gravity=(0, 0, 0), program=program)
+        left = newton_euler(chain, qd=qd, qd_right=e, qdd=zero, gravity=(0, 0, 0), program=program)
+        right = newton_euler(chain, qd=e, qd_right=qd, qdd=zero, gravity=(0, 0, 0), program=program)
         columns.append((left.tau + right.tau) / 2)
     return sp.Matrix.hstack(*columns)
 

@@ -212,15 +212,21 @@ def axis_lines_agree(axis_a, point_a, axis_b, point_b, revolute: bool) -> bool:
     return vanishes((sp.Matrix(point_a) - sp.Matrix(point_b)).cross(axis_b))
 
 
-def substitute(obj, mapping: dict):
-    """``obj`` (a Model or any part of it) with symbols replaced, e.g. numeric values."""
+def substitute(obj, mapping: dict, digits: int | None = None):
+    """``obj`` (a Model or any part of it) with symbols replaced, e.g. numeric values.
+
+    With ``digits``, every constant also becomes a Float of that many digits
+    (exact irrationals such as √3 would otherwise pile up in numeric evaluation).
+    """
     if isinstance(obj, (sp.Basic, sp.MatrixBase)):
         out = obj.xreplace(mapping)
+        if digits is not None:
+            out = out.evalf(digits)
         return Matrix(out) if isinstance(obj, sp.MatrixBase) else out
     if isinstance(obj, tuple):
-        return tuple(substitute(x, mapping) for x in obj)
+        return tuple(substitute(x, mapping, digits) for x in obj)
     if dataclasses.is_dataclass(obj):
-        return dataclasses.replace(obj, **{f.name: substitute(getattr(obj, f.name), mapping)
+        return dataclasses.replace(obj, **{f.name: substitute(getattr(obj, f.name), mapping, digits)
                                            for f in dataclasses.fields(obj)})
     return obj
 

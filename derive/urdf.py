@@ -156,6 +156,9 @@ class _Reader:
                              [v["ixz"], v["iyz"], v["izz"]]])
         if not _psd(inertia):
             self.fail(f"{where}.inertia", f"inertia tensor {inertia.tolist()} is not positive semi-definite")
+        if not _psd(inertia.trace() / 2 * sp.eye(3) - inertia):
+            self.fail(f"{where}.inertia", f"principal moments of {inertia.tolist()} violate the triangle "
+                      "inequality (a real body has I1 + I2 >= I3)")
         return _Inertial(mass, self.origin(inertial.find("origin"), where), inertia)
 
 
@@ -196,6 +199,11 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
             r.fail(f"link {name!r}", "defined twice")
         links[name] = element
     joints = [r.joint(e) for e in root.findall("joint")]
+    seen: set[str] = set()
+    for j in joints:
+        if j.name in seen:
+            r.fail(f"joint {j.name!r}", "defined twice")
+        seen.add(j.name)
     by_child: dict[str, _Joint] = {}
     children: dict[str, list[_Joint]] = {}
     for j in joints:
