@@ -11,6 +11,7 @@ from .ir import Function, Input, Output
 from .loader import load
 from .model import Model, inertial_symbols, numeric, symbolic_inertia
 from .program import Program
+from .regressor import regressor
 
 Matrix = sp.ImmutableMatrix
 
@@ -110,6 +111,12 @@ def dynamics_functions(model: Model, prefix: str, quantities, motors: bool = Tru
             out.append(Function(f"{prefix}_qdd", model.id, "qdd", doc, inputs, (Output("qdd", Matrix(value)),),
                                 tuple(program.assignments)))
             continue
+        elif quantity == "regressor":
+            value, pi = regressor(model, program=program)
+            groups, outname = ("q", "qd", "qdd"), "Y"
+            doc = (f"Dynamic regressor Y(q, qd, qdd), {value.rows} x {value.cols}: tau = Y pi, linear in the "
+                   f"standard parameters pi (joint frames; XX..ZZ about the joint origin, MX..MZ = m c, M, and "
+                   f"rotor IA, MA): pi = ({', '.join(s.name for s in pi)}).")
         elif quantity == "forces":
             F = dyn.forces(model, motors=motors)
             value = sp.Matrix([e for Fi in F for e in Fi[3:5]])
@@ -130,13 +137,13 @@ def functions() -> list[Function]:
     fns += kinematics_functions(puma, "thesis_puma", ("Ke", "Kl", "Kq"))
     planar = load("thesis_planar2")
     fns += kinematics_functions(planar, "thesis_planar2", ("fk", "jacobian", "ik", "ik_motion"))
-    fns += dynamics_functions(planar, "thesis_planar2", ("tau", "forces", "M", "C", "g"))
+    fns += dynamics_functions(planar, "thesis_planar2", ("tau", "forces", "M", "C", "g", "regressor"))
     sic = numeric(load("siciliano_planar2"))
-    fns += dynamics_functions(sic, "siciliano_planar2", ("tau", "M", "C", "g", "qdd"))
+    fns += dynamics_functions(sic, "siciliano_planar2", ("tau", "M", "C", "g", "qdd", "regressor"))
     p560 = load("puma560")
     num = numeric(p560)
     fns += kinematics_functions(num, "puma560", ("fk", "jacobian"))
-    fns += dynamics_functions(num, "puma560", ("tau", "M", "C", "g", "qdd"))
+    fns += dynamics_functions(num, "puma560", ("tau", "M", "C", "g", "qdd", "regressor"))
     sym = numeric(symbolic_inertia(p560), keep=inertial_symbols(p560))
     fns += dynamics_functions(sym, "puma560_sym", ("tau", "M", "C", "g", "qdd"))
     return fns

@@ -24,7 +24,7 @@ from .notation import matrix_entries, thesis_text
 EXIT_USAGE = 2
 METHODS = ("Ke", "Kl", "Kq", "fk", "dh", "poe")
 EMIT_QUANTITIES = ("fk", "jacobian", "tau", "M", "C", "g", "qdd")
-EMIT_EXTRA = ("frames",)  # on request: every joint frame
+EMIT_EXTRA = ("frames", "regressor")  # on request: every joint frame, the dynamic regressor
 
 
 class UsageError(Exception):

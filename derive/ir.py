@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-QUANTITIES = ("Ke", "Kl", "Kq", "fk", "frames", "jacobian", "ik", "tau", "forces", "M", "C", "g", "qdd")
+QUANTITIES = ("Ke", "Kl", "Kq", "fk", "frames", "jacobian", "ik", "tau", "forces", "M", "C", "g", "qdd",
+              "regressor")
 
 
 @dataclass(frozen=True)

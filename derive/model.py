@@ -256,14 +256,14 @@ def _closed(value, values: dict) -> sp.Expr:
 INERTIAL_NAMES = ("Ixx", "Ixy", "Ixz", "Iyy", "Iyz", "Izz", "mx", "my", "mz", "m")
 
 
-def inertial_symbols(model: Model) -> tuple[sp.Symbol, ...]:
+def inertial_symbols(model: Model, names: tuple[str, ...] = INERTIAL_NAMES) -> tuple[sp.Symbol, ...]:
     """The 10 n standard inertial parameters, link by link: Ixx1 … Izz1, mx1, my1, mz1, m1, …
 
     Inertia about the origin of the joint frame, first moment m·c in the joint
     frame (Khalil's standard parameters; for a standard-DH table, whose link data
     are given in DH frame j, they are the same data moved into the joint frame).
     """
-    return tuple(sp.Symbol(f"{name}{j}", real=True) for j in range(1, model.dof + 1) for name in INERTIAL_NAMES)
+    return tuple(sp.Symbol(f"{name}{j}", real=True) for j in range(1, model.dof + 1) for name in names)
 
 
 def joint_frame_link(link: Link) -> Link:
@@ -287,14 +287,14 @@ def joint_frame_link(link: Link) -> Link:
                                inertia=inertia, frame=Matrix(sp.eye(4)))
 
 
-def symbolic_inertia(model: Model) -> Model:
+def symbolic_inertia(model: Model, names: tuple[str, ...] = INERTIAL_NAMES) -> Model:
     """The same robot with every link's ten inertial parameters as symbols.
 
     The symbols (see :func:`inertial_symbols`: about the joint frame) are appended to the parameters;
     their numeric values, computed from the model's links, join the named
     values, so ``numeric`` of the result is the original robot again.
     """
-    syms = inertial_symbols(model)
+    syms = inertial_symbols(model, names)
     taken = {s.name for s in model.parameters} | {s.name for s, _ in model.values}
     clash = sorted(taken & {s.name for s in syms})
     if clash:

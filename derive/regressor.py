@@ -1,0 +1,69 @@
+"""Dynamic regressor: τ = Y(q, q̇, q̈) π, linear in the standard inertial parameters.
+
+π has ten entries per link j, in the joint frame and in Khalil's notation:
+XXj, XYj, XZj, YYj, YZj, ZZj (inertia about the joint-frame origin), MXj, MYj,
+MZj (first moment m·c) and Mj (mass); then, for each joint with a motor, its
+rotor's axial inertia IAj and mass MAj (the gear ratio stays a number or a
+parameter: τ is linear in k_r² I_A, not in k_r).
+
+Column k of Y is our Newton–Euler recursion run with parameter k equal to one
+and every other inertial parameter zero: τ is linear in π, so that is exactly
+∂τ/∂π_k, derived from the recursion itself (no numeric differentiation).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import sympy as sp
+
+from .model import Model, inertial_symbols, numeric, substitute, symbolic_inertia
+from .program import Program
+from .rnea import Chain, newton_euler_classical
+
+
+NAMES = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
+
+
+def motor_symbols(model: Model) -> tuple[sp.Symbol, ...]:
+    """IAj, MAj for each joint j (1-based) that has a motor."""
+    out = []
+    for k, joint in enumerate(model.joints, start=1):
+        if joint.motor is not None:
+            out += [sp.Symbol(f"IA{k}", real=True), sp.Symbol(f"MA{k}", real=True)]
+    return tuple(out)
+
+
+def parameter_symbols(model: Model) -> tuple[sp.Symbol, ...]:
+    """π, in the order of Y's columns."""
+    return inertial_symbols(model, NAMES) + motor_symbols(model)
+
+
+def parametrised(model: Model) -> tuple[Model, tuple[sp.Symbol, ...], dict]:
+    """The model with π as symbols (other named values folded), π, and π's values for this model."""
+    sym = symbolic_inertia(model, NAMES)
+    values = dict(numeric(sym, keep=inertial_symbols(model, NAMES)).values)
+    joints = []
+    motor = iter(motor_symbols(model))
+    for joint in sym.joints:
+        if joint.motor is not None:
+            Im, mm = next(motor), next(motor)
+            values[Im], values[mm] = joint.motor.rotor_inertia, joint.motor.mass
+            joint = dataclasses.replace(joint, motor=dataclasses.replace(joint.motor, rotor_inertia=Im, mass=mm))
+        joints.append(joint)
+    pi = parameter_symbols(model)
+    sym = dataclasses.replace(sym, joints=tuple(joints))
+    # parameters of the model that are not inertial (lengths, g, gear ratios) stay what they were
+    folded = numeric(sym, keep=set(pi) | set(model.parameters))
+    folded = dataclasses.replace(folded, parameters=model.parameters)
+    return folded, pi, {s: substitute(values[s], dict(model.values)) for s in pi}
+
+
+def regressor(model: Model, program: Program | None = None) -> tuple[sp.Matrix, tuple[sp.Symbol, ...]]:
+    """(Y, π): Y is n × len(π), τ = Y π, for the model's symbols q, q̇, q̈."""
+    sym, pi, _ = parametrised(model)
+    columns = []
+    for s in pi:
+        unit = substitute(sym, {p: sp.Integer(int(p == s)) for p in pi})
+        columns.append(newton_euler_classical(Chain.of(unit), program=program).tau)
+    return sp.Matrix.hstack(*columns), pi
