@@ -27,6 +27,7 @@ moment, times k_r, adds to the joint-side torque τ_i.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import sympy as sp
 
@@ -44,8 +45,6 @@ class Chain:
 
     model: Model
     T: tuple[sp.Matrix, ...]  # T_{i−1,i}(q)
-    X: tuple[sp.Matrix, ...]  # Ad(T_{i−1,i}⁻¹): twists of frame i−1 into frame i
-    X_star: tuple[sp.Matrix, ...]  # Ad*(T_{i−1,i}⁻¹) = Xᵀ: wrenches of frame i into frame i−1
     S: tuple[sp.Matrix, ...]  # joint screws in their own frames
     J: tuple[sp.Matrix, ...]  # link spatial inertias in the joint frames
     rotor: tuple[tuple | None, ...]  # (k_r, home steps, J_rotor, S_rotor) per joint
@@ -53,12 +52,21 @@ class Chain:
     # recursion applies, step by step (the same maps as X and X_star)
     steps: tuple[tuple[tuple[sp.Matrix, sp.Matrix], ...], ...] = ()
 
+    @cached_property
+    def X(self) -> tuple[sp.Matrix, ...]:
+        """Ad(T_{i−1,i}⁻¹): twists of frame i−1 into frame i (as matrices, for the thesis checks)."""
+        return tuple(Ad(inverse_transform(Ti)) for Ti in self.T)
+
+    @cached_property
+    def X_star(self) -> tuple[sp.Matrix, ...]:
+        """Ad*(T_{i−1,i}⁻¹) = Xᵀ: wrenches of frame i into frame i−1."""
+        return tuple(x.T for x in self.X)
+
     @classmethod
     def of(cls, model: Model, q=None, motors: bool = True) -> "Chain":
         q = list(model.q if q is None else q)
         subs = dict(zip(model.q, q))
         T = tuple(A.xreplace(subs) for A in local_transforms(model))
-        X = tuple(Ad(inverse_transform(Ti)) for Ti in T)
         rotor, steps = [], []
         for j, qj in zip(model.joints, q):
             home = ((sp.Matrix(j.local.rotation), sp.Matrix(j.local.xyz)),)
@@ -71,7 +79,7 @@ class Chain:
                 rotor.append((j.motor.gear_ratio, home, rotor_inertia(j), rotor_screw(j)))
             else:
                 rotor.append(None)
-        return cls(model, T, X, tuple(x.T for x in X),
+        return cls(model, T,
                    tuple(screw(j.local.axis, j.revolute) for j in model.joints),
                    tuple(link_inertia(j.link) for j in model.joints), tuple(rotor), tuple(steps))
 
@@ -126,7 +134,7 @@ def newton_euler(chain: Chain, qd=None, qdd=None, gravity=None, f_ext=None, qd_r
     With a ``program``, every V_i, V̇_i, F_i is recorded as named intermediate
     values and the results refer to those names (``program.inline`` expands).
     """
-    model, S, X = chain.model, chain.S, chain.X
+    model, S = chain.model, chain.S
     n = model.dof
     qd = list(model.qd if qd is None else qd)
     qdd = list(model.qdd if qdd is None else qdd)

@@ -37,9 +37,7 @@ def chain_text(n: int, seed: int = SEED) -> str:
     """TOML of the random n-DOF chain of the study: the first n joints of the seed's 12-joint chain."""
     rng = random.Random(seed)
     lines = [f'id = "random{n}"', 'gravity = [0, 0, "-981/100"]']
-    for i in range(12):
-        if i == n:
-            break
+    for i in range(n):  # the draws of joint i do not depend on n: each chain extends the previous one
         kind = "prismatic" if i % 4 == 2 else "revolute"
         axis = ", ".join(f'"{a}"' for a in rng.choice(AXES))
         xyz = ", ".join(f'"{rng.randint(-4, 4)}/10"' for _ in range(3))
