@@ -26,8 +26,9 @@ octave:
 	  $$SUDO apt-get update -qq && \
 	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends octave valgrind >/dev/null; }
 
+# On every core, a test file per worker: module fixtures (the C library, the controller build) run once.
 test: $(STAMP) octave
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto --dist loadfile
 
 # Computed-torque control of Siciliano's arm built from the generated C only (examples/controller/).
 CONTROLLER_C := examples/controller/controller.c \

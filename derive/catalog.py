@@ -11,9 +11,14 @@ from .ir import Function, Input, Output
 from .loader import load
 from .model import Model, inertial_symbols, numeric, symbolic_inertia
 from .program import Program
+from .base_parameters import base_regressor
+from .derivatives import dtau_dq, dtau_dqd, jacobian_dot
 from .regressor import regressor
 
 Matrix = sp.ImmutableMatrix
+# identification and derivatives (issue 10): emitted for the two planar arms and the PUMA 560
+IDENTIFICATION = ("regressor", "base_regressor", "dtau_dq", "dtau_dqd")
+IDENTIFIED = ("thesis_planar2", "siciliano_planar2", "puma560")  # each gets generated/<id>/base_parameters.md
 
 
 def _inputs(model: Model, *groups: str) -> tuple[Input, ...]:
@@ -62,6 +67,13 @@ def kinematics_functions(model: Model, prefix: str, quantities) -> list[Function
             doc = ("Geometric Jacobian of the end effector, 6 x n: rows (wx, wy, wz, vx, vy, vz), angular "
                    "velocity and tool-point velocity in the base frame.")
             out.append(Function(name, model.id, "jacobian", doc, q_in, (Output("J", Matrix(kin.jacobian(model))),)))
+        elif quantity == "jacobian_dot":
+            program = Program()
+            value = jacobian_dot(model, program)
+            doc = ("Time derivative of the geometric Jacobian, Jdot(q, qd), 6 x n, rows as in the Jacobian: "
+                   "Jdot qd + J qdd is the angular acceleration and the tool point's acceleration (base frame).")
+            out.append(Function(name, model.id, "jacobian_dot", doc, _inputs(model, "q", "qd"),
+                                (Output("Jdot", Matrix(value)),), tuple(program.needed(list(value)))))
         elif quantity == "ik":
             xy = tuple(sp.Symbol(n, real=True) for n in ("x", "y"))
             for branch in BRANCHES:
@@ -117,6 +129,20 @@ def dynamics_functions(model: Model, prefix: str, quantities, motors: bool = Tru
             doc = (f"Dynamic regressor Y(q, qd, qdd), {value.rows} x {value.cols}: tau = Y pi, linear in the "
                    f"standard parameters pi (joint frames; XX..ZZ about the joint origin, MX..MZ = m c, M, and "
                    f"rotor IA, MA): pi = ({', '.join(s.name for s in pi)}).")
+        elif quantity == "base_regressor":
+            value, bp = base_regressor(model, program=program)
+            groups, outname = ("q", "qd", "qdd"), "Yb"
+            doc = (f"Base regressor Yb(q, qd, qdd), {value.rows} x {value.cols}: tau = Yb beta, beta the "
+                   f"{bp.count} base parameters (identifiable combinations of the standard parameters of the "
+                   f"regressor; formulas in base_parameters.md): beta = ({', '.join(s.name for s in bp.base)}).")
+        elif quantity == "dtau_dq":
+            value, groups, outname = dtau_dq(model, motors=motors, program=program), ("q", "qd", "qdd"), "dtau_dq"
+            doc = ("Partial derivatives of the inverse dynamics, dtau_dq(i, j) = d tau_i / d q_j at (q, qd, qdd), "
+                   "in closed form (the Newton-Euler recursion differentiated step by step).")
+        elif quantity == "dtau_dqd":
+            value, groups, outname = dtau_dqd(model, motors=motors, program=program), ("q", "qd", "qdd"), "dtau_dqd"
+            doc = ("Partial derivatives of the inverse dynamics, dtau_dqd(i, j) = d tau_i / d qd_j at (q, qd, qdd), "
+                   "in closed form (the Newton-Euler recursion differentiated step by step; d tau / d qdd is M).")
         elif quantity == "forces":
             F = dyn.forces(model, motors=motors)
             value = sp.Matrix([e for Fi in F for e in Fi[3:5]])
@@ -136,14 +162,15 @@ def functions() -> list[Function]:
     puma = load("thesis_puma")
     fns += kinematics_functions(puma, "thesis_puma", ("Ke", "Kl", "Kq"))
     planar = load("thesis_planar2")
-    fns += kinematics_functions(planar, "thesis_planar2", ("fk", "jacobian", "ik", "ik_motion"))
-    fns += dynamics_functions(planar, "thesis_planar2", ("tau", "forces", "M", "C", "g", "regressor"))
+    fns += kinematics_functions(planar, "thesis_planar2", ("fk", "jacobian", "jacobian_dot", "ik", "ik_motion"))
+    fns += dynamics_functions(planar, "thesis_planar2", ("tau", "forces", "M", "C", "g") + IDENTIFICATION)
     sic = numeric(load("siciliano_planar2"))
-    fns += dynamics_functions(sic, "siciliano_planar2", ("tau", "M", "C", "g", "qdd", "regressor"))
+    fns += kinematics_functions(sic, "siciliano_planar2", ("jacobian_dot",))
+    fns += dynamics_functions(sic, "siciliano_planar2", ("tau", "M", "C", "g", "qdd") + IDENTIFICATION)
     p560 = load("puma560")
     num = numeric(p560)
-    fns += kinematics_functions(num, "puma560", ("fk", "jacobian"))
-    fns += dynamics_functions(num, "puma560", ("tau", "M", "C", "g", "qdd", "regressor"))
+    fns += kinematics_functions(num, "puma560", ("fk", "jacobian", "jacobian_dot"))
+    fns += dynamics_functions(num, "puma560", ("tau", "M", "C", "g", "qdd") + IDENTIFICATION)
     sym = numeric(symbolic_inertia(p560), keep=inertial_symbols(p560))
     fns += dynamics_functions(sym, "puma560_sym", ("tau", "M", "C", "g", "qdd"))
     return fns

@@ -24,7 +24,8 @@ from .notation import matrix_entries, thesis_text
 EXIT_USAGE = 2
 METHODS = ("Ke", "Kl", "Kq", "fk", "dh", "poe")
 EMIT_QUANTITIES = ("fk", "jacobian", "tau", "M", "C", "g", "qdd")
-EMIT_EXTRA = ("frames", "regressor")  # on request: every joint frame, the dynamic regressor
+# on request: every joint frame, the dynamic and base regressors, derivatives of tau and J
+EMIT_EXTRA = ("frames", "jacobian_dot", "regressor", "base_regressor", "dtau_dq", "dtau_dqd")
 
 
 class UsageError(Exception):
@@ -238,7 +239,7 @@ def cmd_emit(args) -> int:
     say = lambda msg: print(f"derive: {msg}", file=sys.stderr)  # noqa: E731
     model = numeric(robot_model(args.robot, args.base, args.tip, args.model_id))
     say(f"{model.id}: {model.dof} joints ({', '.join(j.name for j in model.joints)})")
-    kin_q = [q for q in wanted if q in ("fk", "frames", "jacobian")]
+    kin_q = [q for q in wanted if q in ("fk", "frames", "jacobian", "jacobian_dot")]
     dyn_q = [q for q in wanted if q not in kin_q]
     fns = []
     for quantity in kin_q:

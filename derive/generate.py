@@ -14,8 +14,10 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-from .loader import available_models, load_model
-from .catalog import functions
+from .loader import available_models, load, load_model
+from .model import numeric
+from .base_parameters import markdown as base_parameters_md
+from .catalog import IDENTIFIED, functions
 from .emit import emit_all
 from .report import dynamics_report, kinematics_report
 from .opcount import ops_md
@@ -38,6 +40,9 @@ def products(progress: Callable[[str], None] = lambda _: None) -> dict[str, str 
         if model.dof <= CLOSED_FORM_DOF and any(j.link.mass != 0 for j in model.joints):
             progress(f"{model_id}: dynamics in closed form")
             out[f"{model_id}/dynamics.md"] = dynamics_report(model, REPO_ROOT)
+    for model_id in IDENTIFIED:
+        progress(f"{model_id}: base parameters")
+        out[f"{model_id}/base_parameters.md"] = base_parameters_md(numeric(load(model_id)))
     progress("deriving the emitted functions")
     out.update(emit_all(functions(), progress))
     progress("operation counts")

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 QUANTITIES = ("Ke", "Kl", "Kq", "fk", "frames", "jacobian", "ik", "tau", "forces", "M", "C", "g", "qdd",
-              "regressor")
+              "regressor", "base_regressor", "dtau_dq", "dtau_dqd", "jacobian_dot")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,364 @@
+"""Base parameters: the identifiable combinations of the standard parameters π.
+
+Some columns of the regressor Y are zero (a parameter that never acts on τ)
+and some are linear combinations of others, with coefficients that depend on
+the geometry only: Y_d = Σ_b c_bd Y_b.  Then τ = Y π = Σ_b Y_b β_b with the
+base parameters β_b = π_b + Σ_d c_bd π_d, and Y_b (the retained columns) is the
+base regressor.  Their number is the rank of Y over all states.
+
+The columns are found by exact elimination, not by a rounded numeric rank:
+Y is evaluated at random *rational* states (sin and cos from a rational
+tangent of the half angle, t → (2t, 1 − t²)/(1 + t²), so every value stays
+rational), the stacked matrix is row reduced over ℚ — or over the rational
+functions of the geometric parameters when the model keeps them as symbols
+(L1, g, …) — and its reduced form gives the retained columns (the pivots, in
+the order of π: link 1 first, XX before YY, …, which is the choice of
+Gautier and Khalil's regrouping rules) and the exact coefficients c_bd.
+A second, independent set of random states then checks every dependency
+exactly; the tests prove Y_b β = τ symbolically for the planar arms.
+
+Names follow Khalil: a retained parameter that absorbs others gets an R
+(``ZZ1`` → ``ZZR1``), one that absorbs none keeps its name.
+"""
+
+from __future__ import annotations
+
+import functools
+import random
+import re
+from dataclasses import dataclass
+from decimal import Decimal
+
+import sympy as sp
+from sympy.polys.domains import QQ
+from sympy.polys.matrices import DomainMatrix
+
+from .model import Model
+from .notation import thesis_text
+from .program import Program
+from .regressor import parametrised, regressor
+
+
+@dataclass(frozen=True)
+class BaseParameters:
+    pi: tuple[sp.Symbol, ...]        # the standard parameters, Y's columns
+    columns: tuple[int, ...]         # indices into pi of the base regressor's columns
+    base: tuple[sp.Symbol, ...]      # β, one per retained column
+    terms: tuple[tuple[tuple[sp.Symbol, sp.Expr], ...], ...]  # β_k = Σ c π over its (π, c), in π's order
+    unidentifiable: tuple[sp.Symbol, ...]  # parameters with no effect on τ at all
+    exact: bool = True               # False: found in floating point (constants not rational)
+
+    @property
+    def formulas(self) -> tuple[sp.Expr, ...]:
+        """β_k as a linear combination of π."""
+        return tuple(sp.Add(*(c * p for p, c in t)) for t in self.terms)
+
+    @property
+    def count(self) -> int:
+        return len(self.columns)
+
+    def values(self, pi_values: dict) -> dict[sp.Symbol, sp.Expr]:
+        """β for given values of π (e.g. a model's own data, or symbols of another notation)."""
+        return {b: sp.expand(f.xreplace(pi_values)) for b, f in zip(self.base, self.formulas)}
+
+
+def base_name(symbol: sp.Symbol) -> sp.Symbol:
+    """Khalil's name of a regrouped parameter: ``ZZ1`` → ``ZZR1``, ``IA2`` → ``IAR2``."""
+    name = symbol.name
+    stem = name.rstrip("0123456789")
+    return sp.Symbol(f"{stem}R{name[len(stem):]}", real=True)
+
+
+def base_parameters(model: Model, seed: int = 0, derived=None, method: str = "auto") -> BaseParameters:
+    """The base parameters of ``model`` (see the module docstring).
+
+    ``derived``: (Y, π, program) of :func:`derive.regressor.regressor`, if already at hand.
+    ``method``: "exact", "numeric", or "auto" (exact where every constant is rational).
+    """
+    if derived is None:
+        program = Program()
+        Y, pi = regressor(model, program)
+    else:
+        Y, pi, program = derived
+    sym, _, _ = parametrised(model)
+    exact = method != "numeric"
+    try:
+        if exact:
+            columns, coeff, zero = _exact(model, sym, program, Y, pi, seed)
+    except Inexact:
+        if method == "exact":
+            raise
+        exact = False
+    if not exact:
+        columns, coeff, zero = _numeric(model, sym, program, Y, pi, seed)
+    terms, base = [], []
+    for row, b in enumerate(columns):
+        t = tuple((pi[d], sp.factor(coeff[row, d])) for d in range(len(pi)) if coeff[row, d] != 0)
+        terms.append(t)
+        base.append(pi[b] if len(t) == 1 else base_name(pi[b]))
+    zero = tuple(pi[d] for d in zero)
+    return BaseParameters(tuple(pi), columns, tuple(base), tuple(terms), zero, exact)
+
+
+class Inexact(ValueError):
+    """Y has a constant that is not rational (cos 0.3 of a URDF rpy): the numeric route is taken."""
+
+
+def _exact(model, sym, program, Y, pi, seed):
+    """Retained columns, coefficient matrix (rows: retained columns) and zero columns, exactly."""
+    evaluate = _Evaluator(program, Y, sym)
+    rng = random.Random(seed)
+    points = -(-len(pi) // model.dof) + 4  # a few more rows than columns
+    for _ in range(4):
+        W = evaluate.stacked(rng, points)
+        reduced, pivots = W.rref()
+        columns = tuple(pivots)
+        # coefficient of π_d in β_b is the reduced matrix's entry (row of b, column d)
+        C = reduced.extract(list(range(len(columns))), list(range(len(pi))))
+        check = evaluate.stacked(rng, points)
+        if check.extract(list(range(check.shape[0])), list(columns)) * C == check:
+            break
+        points *= 2  # a dependency seen at these states only: more states
+    else:  # pragma: no cover - four independent draws all degenerate
+        raise RuntimeError(f"{model.id}: base parameters did not settle")
+    K = W.domain
+    zero = tuple(d for d in range(len(pi)) if all(W[i, d].element == K.zero for i in range(W.shape[0])))
+    return columns, C.to_Matrix(), zero
+
+
+NUMERIC_DIGITS = 12  # significant digits of the coefficients found numerically
+NUMERIC_TOLERANCE = 1e-9  # a column is dependent when its residual is below this, relative to its norm
+
+
+def _numeric(model, sym, program, Y, pi, seed):
+    """The same choice by floating point: Gram–Schmidt in π's order with a relative tolerance.
+
+    For models whose constants are not rational (rotations by 0.3 rad); the
+    coefficients are least-squares solutions rounded to NUMERIC_DIGITS digits.
+    """
+    import numpy as np
+
+    from .program import lambdify
+
+    state = list(sym.q) + list(sym.qd) + list(sym.qdd)
+    free = set().union(*(e.free_symbols for _, e in program.needed(list(Y))), *(e.free_symbols for e in Y))
+    other = sorted(free - {s for s, _ in program.assignments} - set(state), key=str)
+    if other:
+        raise ValueError(f"{model.id}: base parameters need exact constants or numeric values for "
+                         f"{', '.join(map(str, other))}")
+    f = lambdify(program, state, Y)
+    rng = np.random.default_rng(seed)
+    W = np.vstack([np.asarray(f(*rng.uniform(-np.pi, np.pi, len(state))), float)
+                   for _ in range(3 * (-(-len(pi) // model.dof)) + 10)])
+    norms = np.linalg.norm(W, axis=0)
+    scale = max(norms.max(), 1.0)
+    zero = tuple(d for d in range(len(pi)) if norms[d] <= NUMERIC_TOLERANCE * scale)
+    columns, Q = [], np.zeros((W.shape[0], 0))
+    for d in range(len(pi)):
+        if d in zero:
+            continue
+        r = W[:, d] - Q @ (Q.T @ W[:, d])
+        r = r - Q @ (Q.T @ r)  # twice is enough
+        if np.linalg.norm(r) > NUMERIC_TOLERANCE * norms[d]:
+            columns.append(d)
+            Q = np.hstack([Q, (r / np.linalg.norm(r))[:, None]])
+    C, *_ = np.linalg.lstsq(W[:, columns], W, rcond=None)
+    coeff = sp.zeros(len(columns), len(pi))
+    for i in range(len(columns)):
+        for d in (d for d in range(len(pi)) if d not in zero):
+            c = float(C[i, d])
+            if abs(c) * norms[columns[i]] > NUMERIC_TOLERANCE * norms[d]:  # above the rounding of column d
+                coeff[i, d] = sp.Float(float(f"{c:.{NUMERIC_DIGITS}g}"), NUMERIC_DIGITS)
+    for i, b in enumerate(columns):
+        coeff[i, b] = sp.Integer(1)
+    return tuple(columns), coeff, zero
+
+
+def base_regressor(model: Model, program: Program | None = None) -> tuple[sp.Matrix, BaseParameters]:
+    """(Y_b, base parameters): τ = Y_b β, Y_b the columns of Y that β retains."""
+    Y, pi = regressor(model, program)
+    bp = _cached(model)
+    return Y.extract(list(range(Y.rows)), list(bp.columns)), bp
+
+
+@functools.lru_cache(maxsize=8)
+def _cached(model: Model) -> BaseParameters:
+    return base_parameters(model)
+
+
+class _Evaluator:
+    """Y at exact rational states, in ℚ or in the field of the remaining parameters."""
+
+    def __init__(self, program: Program, Y: sp.Matrix, model: Model):
+        self.model = model
+        self.Y = list(Y)
+        self.shape = Y.shape
+        self.assignments = program.needed(self.Y)
+        state = set(model.q) | set(model.qd) | set(model.qdd)
+        temps = {s for s, _ in self.assignments}
+        free = set().union(*(e.free_symbols for _, e in self.assignments), *(e.free_symbols for e in self.Y))
+        gens = sorted(free - temps - state, key=lambda s: s.name)
+        self.domain = QQ.frac_field(*gens) if gens else QQ
+
+    def stacked(self, rng: random.Random, points: int) -> DomainMatrix:
+        rows = []
+        for _ in range(points):
+            Yv = self.at(self._state(rng))
+            rows += [Yv[i * self.shape[1]:(i + 1) * self.shape[1]] for i in range(self.shape[0])]
+        return DomainMatrix(rows, (len(rows), self.shape[1]), self.domain)
+
+    def _state(self, rng: random.Random):
+        K, env, trig = self.domain, {}, {}
+        for joint in self.model.joints:
+            if joint.type == "revolute":
+                t = QQ(rng.randint(-9, 9), rng.randint(1, 9))
+                trig[joint.q] = (K.convert(2 * t / (1 + t * t)), K.convert((1 - t * t) / (1 + t * t)))
+            else:
+                env[joint.q] = K.convert(QQ(rng.randint(-9, 9), rng.randint(1, 9)))
+            env[joint.qd] = K.convert(QQ(rng.randint(-9, 9), rng.randint(1, 9)))
+            env[joint.qdd] = K.convert(QQ(rng.randint(-9, 9), rng.randint(1, 9)))
+        return env, trig
+
+    def at(self, state) -> list:
+        env, trig = state
+        env = dict(env)
+        for s, e in self.assignments:
+            env[s] = self._value(e, env, trig)
+        return [self._value(e, env, trig) for e in self.Y]
+
+    def _value(self, e, env, trig):
+        K = self.domain
+        if e in env:
+            return env[e]
+        if e.is_Symbol or e.is_Rational:
+            return K.from_sympy(e)
+        if e.is_Add:
+            out = K.zero
+            for a in e.args:
+                out = out + self._value(a, env, trig)
+            return out
+        if e.is_Mul:
+            out = K.one
+            for a in e.args:
+                out = out * self._value(a, env, trig)
+            return out
+        if e.is_Pow and e.exp.is_Integer:
+            return self._value(e.base, env, trig) ** int(e.exp)
+        if isinstance(e, (sp.sin, sp.cos)):
+            s, c = self._angle(e.args[0], env, trig)
+            return s if isinstance(e, sp.sin) else c
+        raise Inexact(f"{self.model.id}: cannot evaluate {e} exactly")
+
+    def _angle(self, a, env, trig):
+        """(sin a, cos a) for a sum of integer multiples of revolute coordinates and exact angles."""
+        K = self.domain
+        if a in trig:
+            return trig[a]
+        if a.is_Add:
+            s, c = K.zero, K.one
+            for term in a.args:
+                ts, tc = self._angle(term, env, trig)
+                s, c = s * tc + c * ts, c * tc - s * ts
+            return s, c
+        k, rest = a.as_coeff_Mul()
+        if k.is_Integer and rest in trig:
+            s, c = K.zero, K.one
+            ts, tc = trig[rest]
+            ts = -ts if k < 0 else ts
+            for _ in range(abs(int(k))):
+                s, c = s * tc + c * ts, c * tc - s * ts
+            return s, c
+        s, c = sp.sin(a), sp.cos(a)
+        if s.is_Rational and c.is_Rational:
+            return K.from_sympy(s), K.from_sympy(c)
+        raise Inexact(f"{self.model.id}: cannot evaluate the angle {a} exactly")
+
+
+def _coefficient(c: sp.Expr) -> str:
+    """An exact coefficient as text: finite decimals (the model's data were decimals) as decimals."""
+    if c.is_Rational and not c.is_Integer:
+        q = int(c.q)
+        while q % 2 == 0:
+            q //= 2
+        while q % 5 == 0:
+            q //= 5
+        if q == 1:
+            return format(Decimal(int(c.p)) / Decimal(int(c.q)), "f")
+    text = sp.sstr(c)
+    return f"({text})" if c.is_Add else text
+
+
+def formula_text(bp: "BaseParameters", k: int) -> str:
+    """β_k = … as text: terms in the order of π, exact decimals where the model's data were decimals."""
+    out = []
+    for p, c in bp.terms[k]:
+        text = str(p) if c == 1 else f"-{p}" if c == -1 else f"{_coefficient(c)}*{p}"
+        out.append(text if not out else (f"- {text[1:]}" if text.startswith("-") else f"+ {text}"))
+    return " ".join(out)
+
+
+def latex_name(symbol: sp.Symbol) -> str:
+    """``Izz1`` → ``I_{zz1}``, ``m1`` → ``m_{1}``: the thesis's subscripts."""
+    m = re.fullmatch(r"([A-Za-z])([A-Za-z]*)(\d+)", symbol.name)
+    return f"{m[1]}_{{{m[2]}{m[3]}}}" if m else symbol.name
+
+
+def markdown(model: Model, bp: BaseParameters | None = None) -> str:
+    """generated/<model>/base_parameters.md: the grouping, and β in the model's own notation."""
+    bp = _cached(model) if bp is None else bp
+    _, pi, values = parametrised(model)
+    own = bp.values(values)
+    regrouped = [k for k, b in enumerate(bp.base) if len(bp.terms[k]) > 1]
+    geometry = sorted(set().union(*(c.free_symbols for t in bp.terms for _, c in t)), key=str)
+    lines = [
+        f"# Base parameters of {model.id}: {model.title}",
+        "",
+        f"{bp.count} base parameters of the {len(bp.pi)} standard parameters of `{model.id}_regressor` "
+        f"(the rank of the regressor over all states): τ = Y π = Y_b β, Y_b = `{model.id}_base_regressor`, "
+        f"its columns those of {', '.join(p.name for p in (bp.pi[c] for c in bp.columns))}.",
+        "",
+        "Standard parameters π, per link j in the joint frame: XXj … ZZj inertia about the joint origin, "
+        "MXj MYj MZj the first moment m·c, Mj the mass; IAj, MAj a motor's rotor inertia and mass. "
+        "A base parameter that absorbs others carries Khalil's R (ZZR1).  "
+        + (("Found by exact elimination over "
+            + (f"the rational functions of {', '.join(map(str, geometry))}" if geometry else "ℚ")
+            + " at random rational states (`derive/base_parameters.py`); valid for generic values of the "
+            "geometric parameters.") if bp.exact else
+           (f"Found in floating point (the model has constants that are not rational): Gram-Schmidt in π's "
+            f"order, relative tolerance {NUMERIC_TOLERANCE:g}, coefficients to {NUMERIC_DIGITS} digits.")),
+        "",
+        "## Grouping",
+        "",
+        "| β | = |",
+        "|---|---|",
+    ]
+    lines += [f"| {b} | {formula_text(bp, k)} |" for k, b in enumerate(bp.base)]
+    lines += ["", f"{len(regrouped)} regrouped, {bp.count - len(regrouped)} identifiable as they are.", ""]
+    if bp.unidentifiable:
+        lines += ["No effect on τ at all (zero columns of Y): "
+                  + ", ".join(p.name for p in bp.unidentifiable) + ".", ""]
+    others = [p for p in bp.pi if p not in set(bp.unidentifiable) and p not in {bp.pi[c] for c in bp.columns}]
+    if others:
+        lines += ["Identifiable only through the groups above: " + ", ".join(p.name for p in others) + ".", ""]
+    symbolic = any(not v.is_Number for v in own.values())
+    lines += ["## In this model's parameters" if symbolic else "## Values for this model's data", ""]
+    lines += ["| β | value | LaTeX |" if symbolic else "| β | value |", "|---|---|---|" if symbolic else "|---|---|"]
+    for b in bp.base:
+        v = sp.factor(own[b]) if symbolic else own[b]
+        if symbolic:
+            names = {s: latex_name(s) for s in v.free_symbols}
+            lines.append(f"| {b} | {sp.sstr(v)} | ${sp.latex(v, symbol_names=names)}$ |")
+        else:
+            lines.append(f"| {b} | {_coefficient(v) if v.is_Rational else sp.sstr(v)} |")
+    lines.append("")
+    if symbolic and model.dof <= 2:
+        Yb, _ = regressor(model)
+        Yb = Yb.extract(list(range(Yb.rows)), list(bp.columns))
+        lines += ["## τ in the base parameters", "",
+                  "τ = Y_b β in the thesis's notation (c2 = cos θ2, s12 = sin(θ1 + θ2), ω the velocities, "
+                  "ε the accelerations); with the values above it is the τ of thesis 3.2.", "", "```"]
+        for i in range(Yb.rows):
+            tau_i = sp.Add(*(sp.factor(sp.trigsimp(Yb[i, k])) * b for k, b in enumerate(bp.base)))
+            lines.append(f"tau{i + 1} = {thesis_text(tau_i, model, lower=True)}")
+        lines += ["```", ""]
+    return "\n".join(lines)

@@ -1,0 +1,202 @@
+"""Base parameters and the base regressor: τ = Y π = Y_b β.
+
+Proved symbolically for the planar arms (the grouping holds for every π, and
+with the model's own data Y_b β is τ); for the PUMA 560 and a chain with a
+slider and motors, checked at random states.  The count is compared with the
+numeric rank of stacked regressors — ours and Pinocchio's, an independent
+implementation — and with the 36 published for the standard-DH PUMA 560.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from derive import dynamics as dyn
+from derive.base_parameters import base_parameters, base_regressor, formula_text, markdown
+from derive.loader import load, load_model_text
+from derive.model import numeric
+from derive.program import Program, lambdify
+from derive.regressor import parametrised, regressor
+from derive.trig import trig_equal
+from test_fast_recursion import RPR
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _model(which):
+    return load_model_text(RPR, "<rpr>") if which == "rpr" else numeric(load(which))
+
+
+def _svd_rank(W) -> int:
+    """Numeric rank, columns scaled to unit norm; columns at rounding level (1e-12 of the largest) are zero."""
+    norms = np.linalg.norm(W, axis=0)
+    keep = norms > 1e-12 * norms.max()
+    s = np.linalg.svd(W[:, keep] / norms[keep], compute_uv=False)
+    return int(np.sum(s > 1e-9 * s[0]))
+
+
+@pytest.mark.parametrize("model_id", ["thesis_planar2", "siciliano_planar2"])
+def test_grouping_is_an_identity_and_base_regressor_gives_tau(model_id):
+    model = numeric(load(model_id))
+    Y, pi = regressor(model)
+    Yb, bp = base_regressor(model)
+    # for every value of π: Y π = Y_b β(π)
+    assert trig_equal(Y * sp.Matrix(pi), Yb * sp.Matrix(bp.formulas))
+    # with the model's own data, Y_b β is the τ of the recursion
+    _, _, values = parametrised(model)
+    beta = bp.values(values)
+    assert trig_equal(Yb * sp.Matrix([beta[b] for b in bp.base]), dyn.tau(model))
+    # the retained columns are independent: no nonzero β gives Y_b β ≡ 0 (Y_b has full column rank)
+    assert Yb.shape[1] == bp.count and not (Yb.free_symbols & set(pi))
+
+
+def test_thesis_arm_groups_as_in_the_textbooks():
+    """The planar 2R arm has 6 base parameters: the second link's mass moves into link 1 at L1
+    (Khalil & Dombre's regrouping of M2 into ZZ1 and MX1)."""
+    model = numeric(load("thesis_planar2"))
+    bp = base_parameters(model)
+    L1, M2, ZZ1, MX1 = sp.symbols("L1 M2 ZZ1 MX1", real=True)
+    got = dict(zip((b.name for b in bp.base), bp.formulas))
+    assert sp.expand(got["ZZR1"] - (ZZ1 + L1 ** 2 * M2)) == 0
+    assert sp.expand(got["MXR1"] - (MX1 + L1 * M2)) == 0
+    assert [b.name for b in bp.base] == ["ZZR1", "MXR1", "MY1", "ZZ2", "MX2", "MY2"]
+
+
+@pytest.mark.parametrize("which", ["puma560", "rpr"])
+def test_base_regressor_at_random_states(which):
+    model = _model(which)
+    program = Program()
+    Yb, bp = base_regressor(model, program)
+    Pr = Program()
+    Y, pi = regressor(model, Pr)
+    _, _, values = parametrised(model)
+    args = list(model.q) + list(model.qd) + list(model.qdd)
+    fb, fy = lambdify(program, args, Yb), lambdify(Pr, args, Y)
+    tau = lambdify(Program(), args, dyn.tau(model))
+    beta = bp.values(values)
+    b = np.array([float(beta[s]) for s in bp.base])
+    grouping = sp.lambdify([pi], list(bp.formulas))
+    rng = np.random.default_rng(5)
+    worst = 0.0
+    for _ in range(100):
+        x = rng.uniform(-2, 2, len(args))
+        want = np.asarray(tau(*x), float).ravel()
+        worst = max(worst, np.max(np.abs(np.asarray(fb(*x), float) @ b - want)) / max(1.0, np.max(np.abs(want))))
+        p = rng.normal(size=len(pi))  # any π, physical or not: Y π = Y_b β(π)
+        lhs, rhs = np.asarray(fy(*x), float) @ p, np.asarray(fb(*x), float) @ np.asarray(grouping(p), float)
+        worst = max(worst, np.max(np.abs(lhs - rhs)) / max(1.0, np.max(np.abs(lhs))))
+    assert worst < 1e-10, worst
+
+
+@pytest.mark.parametrize("which, expected", [("thesis_planar2", 6), ("siciliano_planar2", 7), ("puma560", 36),
+                                             ("rpr", None)])
+def test_count_is_the_rank_of_a_stacked_regressor(which, expected):
+    model = _model(which)
+    bp = base_parameters(model)
+    program = Program()
+    Y, pi = regressor(model, program)
+    args = list(model.q) + list(model.qd) + list(model.qdd)
+    used = set().union(Y.free_symbols, *(e.free_symbols for _, e in program.assignments))
+    free = sorted(used - set(args) - {s for s, _ in program.assignments}, key=str)
+    f = lambdify(program, args + free, Y)
+    rng = np.random.default_rng(6)
+    geometry = rng.uniform(0.5, 1.5, len(free))  # L1, g of the thesis arm: generic values
+    W = np.vstack([np.asarray(f(*rng.uniform(-np.pi, np.pi, len(args)), *geometry), float) for _ in range(200)])
+    assert _svd_rank(W) == bp.count
+    assert _svd_rank(W[:, list(bp.columns)]) == bp.count  # Y_b: full column rank
+    if expected is not None:
+        assert bp.count == expected
+
+
+def test_puma_count_matches_pinocchio_regressor_rank():
+    """Pinocchio's computeJointTorqueRegressor, stacked at 200 states: its rank is our count (36)."""
+    pin = pytest.importorskip("pinocchio")
+    from test_dynamics_reference import pinocchio_model
+
+    model = numeric(load("puma560"))
+    pm = pinocchio_model(model)
+    data = pm.createData()
+    rng = np.random.default_rng(7)
+    W = np.vstack([pin.computeJointTorqueRegressor(pm, data, *(rng.uniform(-np.pi, np.pi, 6) for _ in range(3)))
+                   for _ in range(200)])
+    assert _svd_rank(W) == base_parameters(model).count == 36
+
+
+@pytest.mark.parametrize("which", ["siciliano_planar2", "puma560"])
+def test_numeric_route_agrees_with_the_exact_one(which):
+    """Models with irrational constants take the floating-point route: on models that have both,
+    the same columns, zero columns and coefficients (to 1e-9)."""
+    model = _model(which)
+    exact, approx = base_parameters(model), base_parameters(model, method="numeric")
+    assert exact.exact and not approx.exact
+    assert exact.columns == approx.columns and exact.unidentifiable == approx.unidentifiable
+    for te, ta in zip(exact.terms, approx.terms):
+        assert [p for p, _ in te] == [p for p, _ in ta]
+        assert all(abs(float(ce) - float(ca)) <= 1e-9 * max(1.0, abs(float(ce))) for (_, ce), (_, ca) in zip(te, ta))
+
+
+def test_urdf_with_rpy_takes_the_numeric_route(tmp_path):
+    from derive.urdf import load_urdf
+
+    urdf = """<robot name="r"><link name="b"/>
+      <link name="l1"><inertial><mass value="1.5"/><origin xyz="0.1 0.02 0"/>
+        <inertia ixx="0.02" iyy="0.03" izz="0.04" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="l2"><inertial><mass value="0.7"/><origin xyz="0.2 0 0.01"/>
+        <inertia ixx="0.01" iyy="0.012" izz="0.015" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <joint name="j1" type="revolute"><parent link="b"/><child link="l1"/><axis xyz="0 0 1"/>
+        <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><axis xyz="0 0 1"/>
+        <origin xyz="0.3 0 0" rpy="0.3 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    </robot>"""
+    (tmp_path / "r.urdf").write_text(urdf)
+    model = numeric(load_urdf(tmp_path / "r.urdf").model)
+    bp = base_parameters(model)
+    assert not bp.exact
+    program = Program()
+    Y, _ = regressor(model, program)
+    args = list(model.q) + list(model.qd) + list(model.qdd)
+    f = lambdify(program, args, Y)
+    rng = np.random.default_rng(8)
+    W = np.vstack([np.asarray(f(*rng.uniform(-np.pi, np.pi, 6)), float) for _ in range(100)])
+    assert _svd_rank(W) == bp.count
+    with pytest.raises(ValueError):
+        base_parameters(model, method="exact")
+
+
+def test_formula_text_and_report():
+    model = numeric(load("puma560"))
+    bp = base_parameters(model)
+    text = {b.name: formula_text(bp, k) for k, b in enumerate(bp.base)}
+    # a2 = 0.4318 m moves M3..M6 into link 2 at a2: coefficient a2² = 0.18645124, exact decimals
+    assert text["MXR2"] == "MX2 + 0.4318*M3 + 0.4318*M4 + 0.4318*M5 + 0.4318*M6"
+    assert "0.18645124*M3" in text["ZZR2"]
+    md = markdown(model, bp)
+    assert "36 base parameters of the 60 standard parameters" in md
+
+
+def test_generated_base_parameters_files():
+    md = (ROOT / "generated" / "thesis_planar2" / "base_parameters.md").read_text()
+    # β in the thesis's own notation (3.2: I_zz1, m1, a1, L1)
+    assert "| ZZR1 | Izz1 + L1**2*m2 + a1**2*m1 |" in md
+    assert "| MXR1 | L1*m2 + a1*m1 |" in md
+    assert "I_{zz1}" in md and "tau2 = " in md
+    for model_id in ("siciliano_planar2", "puma560"):
+        assert (ROOT / "generated" / model_id / "base_parameters.md").exists()
+
+
+def test_emitted_identification_functions_are_in_the_manifest():
+    manifest = {e["name"]: e for e in json.loads((ROOT / "generated" / "manifest.json").read_text())["functions"]}
+    for model_id, n, nb in (("thesis_planar2", 2, 6), ("siciliano_planar2", 2, 7), ("puma560", 6, 36)):
+        e = manifest[f"{model_id}_base_regressor"]
+        assert e["quantity"] == "base_regressor" and e["outputs"] == [{"name": "Yb", "shape": [n, nb]}]
+        assert [i["name"] for i in e["inputs"]][:3] == ["q", "qd", "qdd"]
+        for quantity in ("dtau_dq", "dtau_dqd"):
+            e = manifest[f"{model_id}_{quantity}"]
+            assert e["quantity"] == quantity and e["outputs"] == [{"name": quantity, "shape": [n, n]}]
+            assert [i["name"] for i in e["inputs"]][:3] == ["q", "qd", "qdd"]
+        e = manifest[f"{model_id}_jacobian_dot"]
+        assert e["quantity"] == "jacobian_dot" and e["outputs"] == [{"name": "Jdot", "shape": [6, n]}]
+        assert [i["name"] for i in e["inputs"]][:2] == ["q", "qd"]
