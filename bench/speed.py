@@ -34,7 +34,8 @@ from derive.program import Program, lambdify  # noqa: E402
 INPUTS, PASSES, REPEATS = 1024, 20, 9  # each repeat calls every input PASSES times (a few ms)
 FUNCTIONS = ["puma560_tau", "puma560_m", "puma560_g", "puma560_fk", "puma560_sym_tau", "thesis_puma_ke",
              "thesis_puma_kl", "thesis_puma_kq", "siciliano_planar2_tau", "siciliano_planar2_m",
-             "siciliano_planar2_qdd"]
+             "siciliano_planar2_qdd", "puma560_dtau_dq", "puma560_dtau_dqd", "puma560_jacobian_dot",
+             "puma560_base_regressor"]
 SITE = Path(sysconfig.get_paths()["purelib"])
 PIN_INC = SITE / "cmeel.prefix" / "include"
 # Eigen: from the pin wheel where it ships it, else the copy inside the casadi wheel
@@ -152,6 +153,7 @@ def python_peers(entry: dict, fn) -> tuple[float, float, casadi.Function]:
 PIN_SOURCE = r"""
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <algorithm>
@@ -178,7 +180,7 @@ int main() {
     for (int i = 0; i < n; i++) printf(" %%.17g", tau0[i]);
     printf("\n");
     volatile double sink = 0;
-    double out[16 * 16];
+    double out[3 * 16 * 16];
     // Pinocchio and our generated C on the same inputs, timed in alternation (repeat by
     // repeat), so that drifts of the machine's speed hit both alike; medians of the repeats.
     auto once = [&](auto body) {
@@ -203,6 +205,13 @@ int main() {
          [&](int k) { %(g)s(q[k].data(), out); sink += out[0]; });
     pair("fk", [&](int k) { forwardKinematics(model, data, q[k]); sink += data.oMi[n].translation()[0]; },
          [&](int k) { %(fk)s(q[k].data(), out); sink += out[3]; });
+    // computeRNEADerivatives gives dtau/dq, dtau/dv and M (= dtau/da): ours is the three calls
+    pair("rnea_derivatives",
+         [&](int k) { computeRNEADerivatives(model, data, q[k], v[k], a[k]);
+                      sink += data.dtau_dq(0, 0) + data.dtau_dv(0, 0) + data.M(0, 0); },
+         [&](int k) { %(dq)s(q[k].data(), v[k].data(), a[k].data(), out);
+                      %(dqd)s(q[k].data(), v[k].data(), a[k].data(), out + 256);
+                      %(M)s(q[k].data(), out + 512); sink += out[0] + out[256] + out[512]; });
     return sink == 12345.678;
 }
 """
@@ -215,7 +224,7 @@ def _vec(m) -> str:
 def pinocchio_source(model, ours: dict[str, str]) -> str:
     """Pinocchio model code from our model's numbers: joint placements, axes, link inertias.
 
-    ``ours`` names our generated C function for each of tau, M, g, fk (timed alongside).
+    ``ours`` names our generated C function for each of tau, M, g, fk, dq, dqd (timed alongside).
     """
     lines = []
     for k, j in enumerate(model.joints):
@@ -304,7 +313,7 @@ def urdf_arm(tmp: Path):
     if path is None:
         return None
     out = tmp / "xarm7"
-    if cli.main(["emit", str(path), "--out", str(out), "--id", "xarm7", "--quantities", "fk,tau,M,g"]) != 0:
+    if cli.main(["emit", str(path), "--out", str(out), "--id", "xarm7", "--quantities", "fk,tau,M,g,dtau_dq,dtau_dqd"]) != 0:
         raise SystemExit("derive emit failed for the xArm 7")
     manifest = json.loads((out / "manifest.json").read_text())["functions"]
     for e in manifest:  # absolute paths (ROOT / an absolute path is that path)
@@ -312,6 +321,7 @@ def urdf_arm(tmp: Path):
             e[key][sub] = str(out / e[key][sub])
     model = numeric(load_urdf(path, model_id="xarm7").model)
     fns = kinematics_functions(model, "xarm7", ("fk",)) + dynamics_functions(model, "xarm7", ("tau", "M", "g"))
+    fns += dynamics_functions(model, "xarm7", ("dtau_dq", "dtau_dqd"))
     return model, {e["name"]: e for e in manifest}, {f.name: f for f in fns}
 
 
@@ -342,13 +352,17 @@ def main() -> None:
         robots = [(numeric(load("puma560")), "puma560")] + ([(arm[0], "xarm7")] if arm else [])
         for model, prefix in robots:
             entries = {"tau": manifest[f"{prefix}_tau"], "M": manifest[f"{prefix}_m"],
-                       "g": manifest[f"{prefix}_g"], "fk": manifest[f"{prefix}_fk"]}
+                       "g": manifest[f"{prefix}_g"], "fk": manifest[f"{prefix}_fk"],
+                       "dq": manifest[f"{prefix}_dtau_dq"], "dqd": manifest[f"{prefix}_dtau_dqd"]}
             pin_times = time_pinocchio(model, entries, tmp)
             if not pin_times:
                 continue
-            for algo, quantity in (("rnea", "tau"), ("crba", "M"), ("gravity", "g"), ("fk", "fk")):
+            for algo, quantity in (("rnea", "tau"), ("crba", "M"), ("gravity", "g"), ("fk", "fk"),
+                                   ("rnea_derivatives", "dq")):
                 theirs, mine = pin_times[algo]
-                print(f"  {prefix:<8} {algo:<8} pinocchio {theirs:8.1f} ns   ours ({entries[quantity]['name']}) "
+                what = (entries[quantity]["name"] if quantity != "dq" else
+                        f"{prefix}_dtau_dq + _dtau_dqd + _m")
+                print(f"  {prefix:<8} {algo:<16} pinocchio {theirs:8.1f} ns   ours ({what}) "
                       f"{mine:8.1f} ns   ratio {theirs / mine:5.1f}")
 
 

@@ -249,6 +249,9 @@ def cmd_emit(args) -> int:
         say(f"{model.id}: deriving {quantity}")
         fns += dynamics_functions(model, model.id, (quantity,), motors=True)
     files = emit_all(fns, say, prefix="")
+    if "base_regressor" in wanted:  # the β that multiply Y_b: their formulas in π, and values for this robot
+        from .base_parameters import markdown
+        files["base_parameters.md"] = markdown(model)
     write_tree(files, args.out)
     say(f"wrote {len(files)} files to {args.out}")
     return 0

@@ -200,3 +200,93 @@ def test_emitted_identification_functions_are_in_the_manifest():
         e = manifest[f"{model_id}_jacobian_dot"]
         assert e["quantity"] == "jacobian_dot" and e["outputs"] == [{"name": "Jdot", "shape": [6, n]}]
         assert [i["name"] for i in e["inputs"]][:2] == ["q", "qd"]
+
+
+KHALIL_3R = """
+id = "khalil_3r"
+title = "3R arm in Khalil's modified DH, symbolic lengths"
+parameters = ["a2", "d2", "a3", "d3"]
+[dh_table]
+convention = "modified"
+columns = ["alpha", "a", "d", "theta"]
+rows = [[0, 0, 0, 0], ["pi/2", "a2", "d2", 0], ["-pi/2", "a3", "d3", 0]]
+"""
+
+
+def _khalil_rule(pi_of, j, alpha, a, d):
+    """Gautier and Khalil's regrouping of revolute joint j into link j - 1 (Khalil & Dombre,
+    *Modeling, Identification and Control of Robots*, 2002, ch. 12; their d_j, r_j are our a, d):
+    {dependent parameter: {parameter it moves into: coefficient}}."""
+    S, C = sp.sin(alpha), sp.cos(alpha)
+    p = lambda name, k: pi_of[f"{name}{k}"]  # noqa: E731
+    i = j - 1
+    return {
+        p("YY", j): {p("XX", j): -1, p("XX", i): 1, p("YY", i): C ** 2, p("YZ", i): C * S, p("ZZ", i): S ** 2},
+        p("MZ", j): {p("XX", i): 2 * d, p("XY", i): a * S, p("XZ", i): -a * C, p("YY", i): 2 * d * C ** 2,
+                     p("YZ", i): 2 * d * C * S, p("ZZ", i): 2 * d * S ** 2, p("MY", i): -S, p("MZ", i): C},
+        p("M", j): {p("XX", i): d ** 2, p("XY", i): a * d * S, p("XZ", i): -a * d * C,
+                    p("YY", i): d ** 2 * C ** 2 + a ** 2, p("YZ", i): d ** 2 * C * S,
+                    p("ZZ", i): d ** 2 * S ** 2 + a ** 2, p("MX", i): a, p("MY", i): -d * S, p("MZ", i): d * C,
+                    p("M", i): 1},
+    }
+
+
+def test_khalil_regrouping_rules_hold_for_our_regressor():
+    """The published symbolic rules, as identities of our regressor's columns for symbolic lengths:
+    column(YYj) = −column(XXj) + …, column(MZj), column(Mj) = Σ coefficient · column(link j − 1)."""
+    model = numeric(load_model_text(KHALIL_3R, "<khalil_3r>"))
+    Y, pi = regressor(model)
+    pi_of = {s.name: s for s in pi}
+    col = {s: Y[:, k] for k, s in enumerate(pi)}
+    a2, d2, a3, d3 = sp.symbols("a2 d2 a3 d3", real=True)
+    for j, alpha, a, d in ((2, sp.pi / 2, a2, d2), (3, -sp.pi / 2, a3, d3)):
+        for dependent, into in _khalil_rule(pi_of, j, alpha, a, d).items():
+            combination = sum((c * col[t] for t, c in into.items()), sp.zeros(Y.rows, 1))
+            assert trig_equal(col[dependent], combination), (j, dependent)
+
+
+def test_last_link_groups_as_khalil():
+    """For the last link only XXj is regrouped (XXR3 = XX3 − YY3), and YY3, MZ3, M3 move into link 2
+    with the rules' coefficients where link 2's parameter is itself a base parameter."""
+    model = numeric(load_model_text(KHALIL_3R, "<khalil_3r>"))
+    bp = base_parameters(model)
+    got = {b.name: dict(t) for b, t in zip(bp.base, bp.terms)}
+    pi_of = {s.name: s for s in bp.pi}
+    assert got["XXR3"] == {pi_of["XX3"]: 1, pi_of["YY3"]: -1}
+    for name in ("XY3", "XZ3", "YZ3", "ZZ3", "MX3", "MY3"):
+        assert got[name] == {pi_of[name]: 1}
+    a3, d3 = sp.symbols("a3 d3", real=True)
+    rules = _khalil_rule(pi_of, 3, -sp.pi / 2, a3, d3)
+    by_column = {bp.pi[c]: dict(t) for c, t in zip(bp.columns, bp.terms)}
+    for target in ("XY2", "XZ2", "MX2"):  # link-2 base parameters that only the rules of joint 3 feed
+        beta = by_column[pi_of[target]]
+        for dependent, into in rules.items():
+            want = into.get(pi_of[target], 0)
+            assert sp.simplify(beta.get(dependent, 0) - want) == 0, (target, dependent)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_random_chains(seed):
+    """Random chains of 2-4 R and P joints, random axes and home rotations (rational ones take the
+    exact route, π/3 or π/4 the floating-point one): the count is the rank of 150 stacked
+    regressors and Y π = Y_b β(π) for random π at random states."""
+    from test_dynamics_reference import random_dh_chain, random_local_chain
+
+    make = random_local_chain if seed % 2 == 0 else random_dh_chain
+    model = load_model_text(make(100 + seed, 2 + seed % 3), f"<random {seed}>")
+    program = Program()
+    Y, pi = regressor(model, program)
+    bp = base_parameters(model, derived=(Y, pi, program))
+    args = list(model.q) + list(model.qd) + list(model.qdd)
+    f = lambdify(program, args, Y)
+    grouping = sp.lambdify([pi], list(bp.formulas))
+    rng = np.random.default_rng(seed)
+    W = np.vstack([np.asarray(f(*rng.uniform(-np.pi, np.pi, len(args))), float) for _ in range(150)])
+    assert _svd_rank(W) == bp.count
+    worst = 0.0
+    for _ in range(20):
+        Yx = np.asarray(f(*rng.uniform(-np.pi, np.pi, len(args))), float)
+        p = rng.normal(size=len(pi))
+        lhs, rhs = Yx @ p, Yx[:, list(bp.columns)] @ np.asarray(grouping(p), float)
+        worst = max(worst, np.max(np.abs(lhs - rhs)) / max(1.0, np.max(np.abs(lhs))))
+    assert worst < 1e-9, (worst, bp.exact)

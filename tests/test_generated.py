@@ -17,37 +17,35 @@ def _tree(folder: Path) -> dict[str, bytes]:
     return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-def _encoded(files: dict[str, str | bytes]) -> dict[str, bytes]:
-    return {k: v if isinstance(v, bytes) else v.encode("utf-8") for k, v in files.items()}
-
-
 @pytest.fixture(scope="module")
-def fresh() -> dict[str, bytes]:
-    return _encoded(gen.products())
+def regenerated(tmp_path_factory):
+    """`derive generate` in another process under a fixed hash seed: (tree, stderr, folder).
+
+    `make derive` runs under Python's random hash seed, so the committed tree and this one come
+    from two different seeds: equal trees show no timestamps and no hash-order dependence.
+    """
+    folder = tmp_path_factory.mktemp("regenerated")
+    out = folder / "generated"
+    env = dict(os.environ, PYTHONHASHSEED="4242")
+    run = subprocess.run([sys.executable, "-m", "derive", "generate", "--out", str(out)],
+                         cwd=ROOT, env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    return _tree(out), run.stderr, folder
 
 
-def test_generated_folder_is_up_to_date(fresh):
+def test_generated_folder_is_up_to_date(regenerated):
     """Fails when generated/ is stale: run `make derive` and commit the result."""
+    fresh, _, _ = regenerated
     committed = _tree(GENERATED)
     assert sorted(committed) == sorted(fresh), "generated/ has missing or extra files; run `make derive`"
     stale = [name for name in fresh if committed[name] != fresh[name]]
     assert not stale, f"stale generated files (run `make derive`): {stale}"
 
 
-def test_cli_generation_in_another_process_is_byte_identical(tmp_path, fresh):
-    """`derive generate` under a different hash seed writes exactly the committed tree.
-
-    With the staleness test (committed == in-process products) this shows two
-    runs are byte-identical: no timestamps, no hash-order dependence.
-    """
-    out = tmp_path / "generated"
-    env = dict(os.environ, PYTHONHASHSEED="4242")
-    run = subprocess.run([sys.executable, "-m", "derive", "generate", "--out", str(out)],
-                         cwd=ROOT, env=env, capture_output=True, text=True)
-    assert run.returncode == 0, run.stderr
-    assert f"wrote {len(fresh)} files" in run.stderr
-    assert _tree(out) == fresh
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["generated"], "staging folders left behind"
+def test_cli_generation_reports_and_leaves_no_staging_folders(regenerated):
+    fresh, stderr, folder = regenerated
+    assert f"wrote {len(fresh)} files" in stderr
+    assert sorted(p.name for p in folder.iterdir()) == ["generated"], "staging folders left behind"
 
 
 def test_failure_midway_leaves_previous_tree_untouched(tmp_path, monkeypatch):

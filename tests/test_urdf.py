@@ -324,3 +324,50 @@ def test_octave_and_casadi_outputs_of_a_urdf_robot_match_pinocchio(tmp_path):
     assert len(rows) == len(states)
     for row, tau, M in zip(rows, want_tau, want_M):
         assert _relative(row[:3], tau) <= TOLERANCE and _relative(row[3:].reshape(3, 3), M) <= TOLERANCE
+
+
+def test_emit_identification_and_derivatives_of_a_urdf_robot(tmp_path):
+    """`derive emit --quantities base_regressor,dtau_dq,dtau_dqd,jacobian_dot` on a URDF with rpy
+    (the floating-point route to the base parameters): Yb β = τ and the derivatives against central
+    differences of τ, through the emitted CasADi functions; base_parameters.md is written."""
+    import importlib.util
+
+    from derive.base_parameters import base_parameters
+    from derive.model import numeric
+    from derive.regressor import parametrised
+
+    path = FIXTURES / "rpy_inertia.urdf"
+    out = tmp_path / "out"
+    wanted = "tau,jacobian,base_regressor,dtau_dq,dtau_dqd,jacobian_dot"
+    assert cli.main(["emit", str(path), "--out", str(out), "--quantities", wanted]) == 0
+    entries = {e["quantity"]: e for e in json.loads((out / "manifest.json").read_text())["functions"]}
+
+    def casadi_fn(quantity):
+        e = entries[quantity]
+        spec = importlib.util.spec_from_file_location(e["name"], out / e["casadi"]["module"])
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        F = getattr(module, e["casadi"]["attribute"])
+        return lambda *x: np.array(F(*x)).astype(float)
+
+    model = numeric(load_urdf(path).model)
+    bp = base_parameters(model)
+    assert not bp.exact and f"{bp.count} base parameters" in (out / "base_parameters.md").read_text()
+    _, _, values = parametrised(model)
+    beta = bp.values(values)
+    beta = np.array([float(beta[b]) for b in bp.base])
+    tau, Yb, dq, dqd = (casadi_fn(k) for k in ("tau", "base_regressor", "dtau_dq", "dtau_dqd"))
+    J, Jdot = casadi_fn("jacobian"), casadi_fn("jacobian_dot")
+    n, h = model.dof, 1e-6
+    rng = np.random.default_rng(21)
+    for _ in range(10):
+        q, v, a = (rng.uniform(-2, 2, n) for _ in range(3))
+        t = tau(q, v, a).ravel()
+        assert np.allclose(Yb(q, v, a) @ beta, t, rtol=1e-10, atol=1e-10)
+        for k in range(n):
+            e = np.eye(n)[k] * h
+            assert np.allclose(dq(q, v, a)[:, k], (tau(q + e, v, a) - tau(q - e, v, a)).ravel() / (2 * h),
+                               rtol=1e-6, atol=1e-6)
+            assert np.allclose(dqd(q, v, a)[:, k], (tau(q, v + e, a) - tau(q, v - e, a)).ravel() / (2 * h),
+                               rtol=1e-6, atol=1e-6)
+        assert np.allclose(Jdot(q, v), (J(q + h * v) - J(q - h * v)) / (2 * h), rtol=1e-6, atol=1e-6)
