@@ -168,7 +168,7 @@ def _numeric(model, sym, program, Y, pi, seed):
         for d in (d for d in range(len(pi)) if d not in zero):
             c = float(C[i, d])
             if abs(c) * norms[columns[i]] > NUMERIC_TOLERANCE * norms[d]:  # above the rounding of column d
-                coeff[i, d] = sp.Float(float(f"{c:.{NUMERIC_DIGITS}g}"), NUMERIC_DIGITS)
+                coeff[i, d] = sp.Rational(f"{c:.{NUMERIC_DIGITS}g}")  # the rounded decimal, printed as such
     for i, b in enumerate(columns):
         coeff[i, b] = sp.Integer(1)
     return tuple(columns), coeff, zero

@@ -18,7 +18,7 @@ import sympy as sp
 from . import kinematics as kin
 from .expr import ExpressionError, parse_expression
 from .loader import available_models, load
-from .model import Model, ModelError
+from .model import Model, ModelError, numeric
 from .notation import matrix_entries, thesis_text
 
 EXIT_USAGE = 2
@@ -65,6 +65,11 @@ def _parser() -> argparse.ArgumentParser:
     em.add_argument("--quantities", default=",".join(EMIT_QUANTITIES), metavar="Q,...",
                     help=f"what to emit, from {','.join(EMIT_QUANTITIES + EMIT_EXTRA)} "
                          f"(default: {','.join(EMIT_QUANTITIES)})")
+    bp = sub.add_parser("base-parameters", help="print the base parameters of a robot: the identifiable "
+                        "combinations of its inertial parameters, as formulas, and their values")
+    bp.add_argument("robot", help="a .urdf file, a model .toml file, or a shipped model id")
+    bp.add_argument("--base", help="URDF: base link of the chain (default: the root link)")
+    bp.add_argument("--tip", help="URDF: tip link of the chain (default: the only leaf)")
     gen = sub.add_parser("generate", help="regenerate generated/ from the shipped models (make derive)")
     gen.add_argument("--out", type=Path, default=Path("generated"))
     return p
@@ -172,7 +177,6 @@ def cmd_fk(args) -> int:
 
 def cmd_dynamics(args) -> int:
     from . import dynamics as dyn
-    from .model import numeric
     from .notation import grouped, thesis_dynamics_text
 
     m = robot_model(args.model)
@@ -227,7 +231,6 @@ def cmd_emit(args) -> int:
     from .catalog import dynamics_functions, kinematics_functions
     from .emit import emit_all
     from .generate import write_tree
-    from .model import numeric
 
     wanted = [q.strip() for q in args.quantities.split(",") if q.strip()]
     unknown = [q for q in wanted if q not in EMIT_QUANTITIES + EMIT_EXTRA]
@@ -254,6 +257,13 @@ def cmd_emit(args) -> int:
         files["base_parameters.md"] = markdown(model)
     write_tree(files, args.out)
     say(f"wrote {len(files)} files to {args.out}")
+    return 0
+
+
+def cmd_base_parameters(args) -> int:
+    from .base_parameters import markdown
+
+    print(markdown(numeric(robot_model(args.robot, args.base, args.tip))), end="")
     return 0
 
 
@@ -295,6 +305,8 @@ def main(argv: list[str] | None = None) -> int:
             return cmd_thesis_diff(args)
         if args.command == "emit":
             return cmd_emit(args)
+        if args.command == "base-parameters":
+            return cmd_base_parameters(args)
         return cmd_generate(args.out)
     except (ModelError, UsageError) as exc:
         if args.debug:

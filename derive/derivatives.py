@@ -47,21 +47,27 @@ def _tau(model: Model, motors: bool, program: Program | None) -> tuple[Program, 
 
 
 def tau_derivatives(model: Model, motors: bool = True, program: Program | None = None) -> tuple[sp.Matrix, sp.Matrix]:
-    """(∂τ/∂q, ∂τ/∂q̇), n × n each, of τ(q, q̇, q̈) with gravity, motors and the tool wrench."""
-    program, tau = _tau(model, motors, program)
-    return program_jacobian(program, tau, model.q), program_jacobian(program, tau, model.qd)
+    """(∂τ/∂q, ∂τ/∂q̇), n × n each, of τ(q, q̇, q̈) with gravity, motors and the tool wrench.
+
+    With a ``program``, in its named values; without, in closed form (as every derivation here).
+    """
+    work, tau = _tau(model, motors, program)
+    out = program_jacobian(work, tau, model.q), program_jacobian(work, tau, model.qd)
+    return out if program is not None else tuple(work.inline(M) for M in out)
 
 
 def dtau_dq(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
     """∂τ/∂q, entry (i, j) = ∂τ_i/∂q_j."""
-    program, tau = _tau(model, motors, program)
-    return program_jacobian(program, tau, model.q)
+    work, tau = _tau(model, motors, program)
+    out = program_jacobian(work, tau, model.q)
+    return out if program is not None else work.inline(out)
 
 
 def dtau_dqd(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
     """∂τ/∂q̇, entry (i, j) = ∂τ_i/∂q̇_j."""
-    program, tau = _tau(model, motors, program)
-    return program_jacobian(program, tau, model.qd)
+    work, tau = _tau(model, motors, program)
+    out = program_jacobian(work, tau, model.qd)
+    return out if program is not None else work.inline(out)
 
 
 def jacobian_dot(model: Model, program: Program | None = None) -> sp.Matrix:
@@ -70,7 +76,7 @@ def jacobian_dot(model: Model, program: Program | None = None) -> sp.Matrix:
     So that J̇ q̇ + J q̈ is the tool's angular acceleration and the tool point's
     classical (not spatial) acceleration.
     """
-    program = Program() if program is None else program
-    J = program.let_matrix(kin.jacobian(model))
-    seed = dict(zip(model.q, model.qd))
-    return sp.Matrix(J.rows, J.cols, directional(program, list(J), seed))
+    work = Program() if program is None else program
+    J = work.let_matrix(kin.jacobian(model))
+    out = sp.Matrix(J.rows, J.cols, directional(work, list(J), dict(zip(model.q, model.qd))))
+    return out if program is not None else work.inline(out)

@@ -290,3 +290,35 @@ def test_random_chains(seed):
         lhs, rhs = Yx @ p, Yx[:, list(bp.columns)] @ np.asarray(grouping(p), float)
         worst = max(worst, np.max(np.abs(lhs - rhs)) / max(1.0, np.max(np.abs(lhs))))
     assert worst < 1e-9, (worst, bp.exact)
+
+
+def test_identification_recovers_the_base_parameters():
+    """What the base regressor is for: torques of the PUMA 560 at 300 random states, from the
+    independent numpy recursion, identify β by least squares through Y_b — exactly without noise,
+    and within the noise's statistics with 1 % torque noise (the standard parameters could not be:
+    the full Y has rank 36 of 60)."""
+    from test_dynamics_reference import num_chain, rnea_np
+
+    model = numeric(load("puma560"))
+    program = Program()
+    Yb, bp = base_regressor(model, program)
+    args = list(model.q) + list(model.qd) + list(model.qdd)
+    f = lambdify(program, args, Yb)
+    ch = num_chain(model)
+    _, _, values = parametrised(model)
+    truth = bp.values(values)
+    beta = np.array([float(truth[b]) for b in bp.base])
+    rng = np.random.default_rng(31)
+    rows, taus = [], []
+    for _ in range(300):
+        x = rng.uniform(-np.pi, np.pi, len(args))
+        rows.append(np.asarray(f(*x), float))
+        taus.append(rnea_np(ch, x[:6], x[6:12], x[12:]))
+    W, t = np.vstack(rows), np.concatenate(taus)
+    exact, *_ = np.linalg.lstsq(W, t, rcond=None)
+    assert np.max(np.abs(exact - beta)) < 1e-9 * max(1.0, np.max(np.abs(beta)))
+    sigma = 0.01 * np.abs(t).mean()
+    noisy, *_ = np.linalg.lstsq(W, t + rng.normal(0, sigma, t.shape), rcond=None)
+    # the estimate's standard deviations from the normal equations: no component beyond 5 of them
+    std = sigma * np.sqrt(np.diag(np.linalg.inv(W.T @ W)))
+    assert np.all(np.abs(noisy - beta) < 5 * std)

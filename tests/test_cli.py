@@ -210,3 +210,25 @@ def test_dynamics_tau_uses_the_thesis_notation():
     result = derive("dynamics", "thesis_planar2")
     assert result.returncode == 0, result.stderr
     assert "tau2 = " in result.stdout and "ε1" in result.stdout and "ω1" in result.stdout and "c12" in result.stdout
+
+
+# --------------------------------------------------------------------------
+# base-parameters
+
+
+def test_base_parameters_command_prints_the_grouping():
+    result = derive("base-parameters", "thesis_planar2")
+    assert result.returncode == 0, result.stderr
+    assert "6 base parameters of the 20 standard parameters" in result.stdout
+    assert "| ZZR1 | ZZ1 + L1**2*M2 |" in result.stdout
+    assert result.stdout == (ROOT / "generated" / "thesis_planar2" / "base_parameters.md").read_text()
+
+
+def test_base_parameters_command_on_a_urdf_and_on_a_bad_file(tmp_path):
+    result = derive("base-parameters", ROOT / "tests" / "fixtures" / "urdf" / "prismatic.urdf")
+    assert result.returncode == 0, result.stderr
+    assert "Found in floating point" in result.stdout and "| MR2 | M2 + M3 |" in result.stdout
+    bad = tmp_path / "bad.toml"
+    bad.write_text('id = "bad"\n[[joints]]\nname = "j"\ntype = "helical"\n')
+    result = derive("base-parameters", bad)
+    assert result.returncode == 2 and result.stderr.startswith(f"error: {bad}") and not result.stdout

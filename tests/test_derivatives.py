@@ -150,3 +150,12 @@ def test_single_quantity_functions_agree_with_the_pair():
     A, B = tau_derivatives(model, program=P1)
     assert trig_equal(P1.inline(A), P2.inline(dtau_dq(model, program=P2)))
     assert trig_equal(P1.inline(B), P3.inline(dtau_dqd(model, program=P3)))
+
+
+def test_without_a_program_the_results_are_closed_forms():
+    model = numeric(load("thesis_planar2"))
+    state = set(model.q) | set(model.qd) | set(model.qdd) | set(model.parameters)
+    for M in (*tau_derivatives(model), dtau_dq(model), dtau_dqd(model), jacobian_dot(model)):
+        assert M.free_symbols <= state
+    P = Program()
+    assert trig_equal(dtau_dq(model), P.inline(dtau_dq(model, program=P)))
