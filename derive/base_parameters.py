@@ -34,8 +34,8 @@ from sympy.polys.domains import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from .model import Model
-from .notation import thesis_text
-from .program import Program
+from .notation import thesis_dynamics_text
+from .program import Program, lambdify
 from .regressor import parametrised, regressor
 
 
@@ -80,17 +80,16 @@ def base_parameters(model: Model, seed: int = 0, derived=None, method: str = "au
         Y, pi = regressor(model, program)
     else:
         Y, pi, program = derived
-    sym, _, _ = parametrised(model)
     exact = method != "numeric"
-    try:
-        if exact:
-            columns, coeff, zero = _exact(model, sym, program, Y, pi, seed)
-    except Inexact:
-        if method == "exact":
-            raise
-        exact = False
+    if exact:
+        try:
+            columns, coeff, zero = _exact(model, program, Y, pi, seed)
+        except Inexact:
+            if method == "exact":
+                raise
+            exact = False
     if not exact:
-        columns, coeff, zero = _numeric(model, sym, program, Y, pi, seed)
+        columns, coeff, zero = _numeric(model, program, Y, pi, seed)
     terms, base = [], []
     for row, b in enumerate(columns):
         t = tuple((pi[d], sp.factor(coeff[row, d])) for d in range(len(pi)) if coeff[row, d] != 0)
@@ -104,9 +103,17 @@ class Inexact(ValueError):
     """Y has a constant that is not rational (cos 0.3 of a URDF rpy): the numeric route is taken."""
 
 
-def _exact(model, sym, program, Y, pi, seed):
+def _constants(program: Program, Y: sp.Matrix, model: Model) -> list[sp.Symbol]:
+    """The symbols Y depends on besides the state and the program's names (L1, g of the thesis arm)."""
+    assignments = program.needed(list(Y))
+    free = set().union(*(e.free_symbols for _, e in assignments), *(e.free_symbols for e in Y))
+    state = set(model.q) | set(model.qd) | set(model.qdd)
+    return sorted(free - {s for s, _ in assignments} - state, key=lambda s: s.name)
+
+
+def _exact(model, program, Y, pi, seed):
     """Retained columns, coefficient matrix (rows: retained columns) and zero columns, exactly."""
-    evaluate = _Evaluator(program, Y, sym)
+    evaluate = _Evaluator(program, Y, model)
     rng = random.Random(seed)
     points = -(-len(pi) // model.dof) + 4  # a few more rows than columns
     for _ in range(4):
@@ -130,19 +137,16 @@ NUMERIC_DIGITS = 12  # significant digits of the coefficients found numerically
 NUMERIC_TOLERANCE = 1e-9  # a column is dependent when its residual is below this, relative to its norm
 
 
-def _numeric(model, sym, program, Y, pi, seed):
+def _numeric(model, program, Y, pi, seed):
     """The same choice by floating point: Gram–Schmidt in π's order with a relative tolerance.
 
     For models whose constants are not rational (rotations by 0.3 rad); the
     coefficients are least-squares solutions rounded to NUMERIC_DIGITS digits.
     """
-    import numpy as np
+    import numpy as np  # here, not at import: only this route needs it
 
-    from .program import lambdify
-
-    state = list(sym.q) + list(sym.qd) + list(sym.qdd)
-    free = set().union(*(e.free_symbols for _, e in program.needed(list(Y))), *(e.free_symbols for e in Y))
-    other = sorted(free - {s for s, _ in program.assignments} - set(state), key=str)
+    state = list(model.q) + list(model.qd) + list(model.qdd)
+    other = _constants(program, Y, model)
     if other:
         raise ValueError(f"{model.id}: base parameters need exact constants or numeric values for "
                          f"{', '.join(map(str, other))}")
@@ -194,10 +198,7 @@ class _Evaluator:
         self.Y = list(Y)
         self.shape = Y.shape
         self.assignments = program.needed(self.Y)
-        state = set(model.q) | set(model.qd) | set(model.qdd)
-        temps = {s for s, _ in self.assignments}
-        free = set().union(*(e.free_symbols for _, e in self.assignments), *(e.free_symbols for e in self.Y))
-        gens = sorted(free - temps - state, key=lambda s: s.name)
+        gens = _constants(program, Y, model)
         self.domain = QQ.frac_field(*gens) if gens else QQ
 
     def stacked(self, rng: random.Random, points: int) -> DomainMatrix:
@@ -288,7 +289,7 @@ def _coefficient(c: sp.Expr) -> str:
     return f"({text})" if c.is_Add else text
 
 
-def formula_text(bp: "BaseParameters", k: int) -> str:
+def formula_text(bp: BaseParameters, k: int) -> str:
     """β_k = … as text: terms in the order of π, exact decimals where the model's data were decimals."""
     out = []
     for p, c in bp.terms[k]:
@@ -306,7 +307,7 @@ def latex_name(symbol: sp.Symbol) -> str:
 def markdown(model: Model, bp: BaseParameters | None = None) -> str:
     """generated/<model>/base_parameters.md: the grouping, and β in the model's own notation."""
     bp = _cached(model) if bp is None else bp
-    _, pi, values = parametrised(model)
+    _, _, values = parametrised(model)
     own = bp.values(values)
     regrouped = [k for k, b in enumerate(bp.base) if len(bp.terms[k]) > 1]
     geometry = sorted(set().union(*(c.free_symbols for t in bp.terms for _, c in t)), key=str)
@@ -359,6 +360,6 @@ def markdown(model: Model, bp: BaseParameters | None = None) -> str:
                   "ε the accelerations); with the values above it is the τ of thesis 3.2.", "", "```"]
         for i in range(Yb.rows):
             tau_i = sp.Add(*(sp.factor(sp.trigsimp(Yb[i, k])) * b for k, b in enumerate(bp.base)))
-            lines.append(f"tau{i + 1} = {thesis_text(tau_i, model, lower=True)}")
+            lines.append(f"tau{i + 1} = {thesis_dynamics_text(tau_i, model)}")
         lines += ["```", ""]
     return "\n".join(lines)

@@ -46,28 +46,26 @@ def _tau(model: Model, motors: bool, program: Program | None) -> tuple[Program, 
     return program, newton_euler_classical(Chain.of(model, motors=motors), program=program).tau
 
 
-def tau_derivatives(model: Model, motors: bool = True, program: Program | None = None) -> tuple[sp.Matrix, sp.Matrix]:
-    """(∂τ/∂q, ∂τ/∂q̇), n × n each, of τ(q, q̇, q̈) with gravity, motors and the tool wrench.
-
-    With a ``program``, in its named values; without, in closed form (as every derivation here).
-    """
+def _tau_jacobians(model: Model, motors: bool, program: Program | None, *variables) -> tuple[sp.Matrix, ...]:
+    """∂τ/∂v for each group v; with a ``program``, in its named values; without, in closed form."""
     work, tau = _tau(model, motors, program)
-    out = program_jacobian(work, tau, model.q), program_jacobian(work, tau, model.qd)
+    out = tuple(program_jacobian(work, tau, v) for v in variables)
     return out if program is not None else tuple(work.inline(M) for M in out)
+
+
+def tau_derivatives(model: Model, motors: bool = True, program: Program | None = None) -> tuple[sp.Matrix, sp.Matrix]:
+    """(∂τ/∂q, ∂τ/∂q̇), n × n each, of τ(q, q̇, q̈) with gravity, motors and the tool wrench."""
+    return _tau_jacobians(model, motors, program, model.q, model.qd)
 
 
 def dtau_dq(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
     """∂τ/∂q, entry (i, j) = ∂τ_i/∂q_j."""
-    work, tau = _tau(model, motors, program)
-    out = program_jacobian(work, tau, model.q)
-    return out if program is not None else work.inline(out)
+    return _tau_jacobians(model, motors, program, model.q)[0]
 
 
 def dtau_dqd(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
     """∂τ/∂q̇, entry (i, j) = ∂τ_i/∂q̇_j."""
-    work, tau = _tau(model, motors, program)
-    out = program_jacobian(work, tau, model.qd)
-    return out if program is not None else work.inline(out)
+    return _tau_jacobians(model, motors, program, model.qd)[0]
 
 
 def jacobian_dot(model: Model, program: Program | None = None) -> sp.Matrix:
