@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: derive test bench clean venv octave controller
+.PHONY: derive test test-fast bench clean venv octave controller
 
 venv: $(STAMP)
 
@@ -29,6 +29,10 @@ octave:
 # On every core, a test file per worker: module fixtures (the C library, the controller build) run once.
 test: $(STAMP) octave
 	$(PY) -m pytest -q -n auto --dist loadfile
+
+# Everything but the cases marked slow (the wheel build, the kill test, long chains): the edit loop.
+test-fast: $(STAMP) octave
+	$(PY) -m pytest -q -n auto --dist loadfile -m "not slow"
 
 # Computed-torque control of Siciliano's arm built from the generated C only (examples/controller/).
 CONTROLLER_C := examples/controller/controller.c \

@@ -20,6 +20,7 @@ from .expr import ExpressionError, parse_expression
 from .loader import available_models, load
 from .model import Model, ModelError, numeric
 from .notation import matrix_entries, thesis_text
+from .output import OutputError, check_target, write_tree
 
 EXIT_USAGE = 2
 METHODS = ("Ke", "Kl", "Kq", "fk", "dh", "poe")
@@ -58,7 +59,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="also list the entries with this status, one line each")
     em = sub.add_parser("emit", help="derive and emit C, Octave and CasADi for a robot (URDF or model file)")
     em.add_argument("robot", help="a .urdf file, a model .toml file, or a shipped model id")
-    em.add_argument("--out", type=Path, required=True, help="output folder (replaced as a whole)")
+    em.add_argument("--out", type=Path, required=True, help="output folder: new, empty, or one derive wrote before (then replaced as a whole)")
     em.add_argument("--base", help="URDF: base link of the chain (default: the root link)")
     em.add_argument("--tip", help="URDF: tip link of the chain (default: the only leaf)")
     em.add_argument("--id", dest="model_id", help="name prefix of the functions (default: the robot's name)")
@@ -230,7 +231,6 @@ def robot_model(ref: str, base: str | None = None, tip: str | None = None, model
 def cmd_emit(args) -> int:
     from .catalog import dynamics_functions, kinematics_functions
     from .emit import emit_all
-    from .generate import write_tree
 
     wanted = [q.strip() for q in args.quantities.split(",") if q.strip()]
     unknown = [q for q in wanted if q not in EMIT_QUANTITIES + EMIT_EXTRA]
@@ -241,6 +241,8 @@ def cmd_emit(args) -> int:
         raise UsageError(f"--id {args.model_id!r}: expected a lower-case identifier")
     say = lambda msg: print(f"derive: {msg}", file=sys.stderr)  # noqa: E731
     model = numeric(robot_model(args.robot, args.base, args.tip, args.model_id))
+    protected = (Path(args.robot),) if Path(args.robot).exists() else ()
+    check_target(args.out, protected)  # before the derivation: a refused folder costs nothing
     say(f"{model.id}: {model.dof} joints ({', '.join(j.name for j in model.joints)})")
     kin_q = [q for q in wanted if q in ("fk", "frames", "jacobian", "jacobian_dot")]
     dyn_q = [q for q in wanted if q not in kin_q]
@@ -255,7 +257,7 @@ def cmd_emit(args) -> int:
     if "base_regressor" in wanted:  # the β that multiply Y_b: their formulas in π, and values for this robot
         from .base_parameters import markdown
         files["base_parameters.md"] = markdown(model)
-    write_tree(files, args.out)
+    write_tree(files, args.out, protected)
     say(f"wrote {len(files)} files to {args.out}")
     return 0
 
@@ -308,7 +310,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "base-parameters":
             return cmd_base_parameters(args)
         return cmd_generate(args.out)
-    except (ModelError, UsageError) as exc:
+    except (ModelError, UsageError, OutputError) as exc:
         if args.debug:
             raise
         print(f"error: {exc}", file=sys.stderr)

@@ -1,16 +1,14 @@
 """`make derive`: regenerate everything under generated/ from the shipped models.
 
-All products are computed in memory first, written to a temporary sibling
-folder, and swapped in only when every one of them succeeded, so an error or
-Ctrl-C leaves the previous generated/ as it was.  Output is deterministic:
+All products are computed in memory first, then written by
+:func:`derive.output.write_tree`: into a sibling folder, swapped in atomically
+only when every one of them succeeded, so an error, Ctrl-C or a kill leaves
+the previous generated/ as it was.  Output is deterministic:
 models in sorted order, no timestamps, no tool versions.
 """
 
 from __future__ import annotations
 
-import os
-import shutil
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -21,6 +19,7 @@ from .catalog import IDENTIFIED, functions
 from .emit import emit_all
 from .report import dynamics_report, kinematics_report
 from .opcount import ops_md
+from .output import check_target, write_tree
 from .plots import figures
 from .scaling import products as scaling_products
 from .thesis.outputs import products as thesis_products
@@ -57,37 +56,8 @@ def products(progress: Callable[[str], None] = lambda _: None) -> dict[str, str 
     return dict(sorted(out.items()))
 
 
-def write_tree(files: dict[str, str | bytes], out: Path) -> None:
-    """Replace ``out`` by exactly ``files``; on any failure ``out`` is left untouched."""
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.new-", dir=out.parent))
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes 0700; the tree is for everyone
-    trash = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-    moved = trash / out.name
-    try:
-        for rel, text in files.items():
-            target = staging / rel
-            target.parent.mkdir(parents=True, exist_ok=True)
-            if isinstance(text, bytes):
-                target.write_bytes(text)
-            else:
-                target.write_text(text, encoding="utf-8")
-        if out.exists():
-            os.rename(out, moved)
-        os.rename(staging, out)
-    except BaseException:
-        if moved.exists() and not out.exists():
-            os.rename(moved, out)
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    finally:
-        shutil.rmtree(trash, ignore_errors=True)
-
-
 def generate(out: Path, progress: Callable[[str], None] = lambda _: None) -> dict[str, str | bytes]:
+    check_target(out)  # refuse a folder we may not replace before the long derivation, not after
     files = products(progress)
     write_tree(files, out)
     return files
