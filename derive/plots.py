@@ -1,31 +1,41 @@
 """The figures of thesis 3.3-3.4, redrawn from our trajectories (PNG, generated/trajectories/).
 
 Each figure shows both IK branches (elbow_down solid, elbow_up dashed).  Output is
-byte-reproducible: Agg backend, fixed size and resolution, no metadata (matplotlib's
-version is pinned in pyproject.toml because its rasteriser decides the bytes).
+byte-reproducible on every machine: the figures are drawn from the numbers as written to
+the CSVs (not from the full-precision samples), the arm's joint positions are computed
+from them in mpmath and rounded, and rendering uses the Agg backend with matplotlib's own
+default style (no matplotlibrc of the user or of the current folder), its bundled DejaVu
+Sans only, fixed size and resolution, and no metadata.  matplotlib's version is pinned in
+pyproject.toml because its rasteriser decides the bytes.
 """
 
 from __future__ import annotations
 
 import io
 
+import mpmath
 import numpy as np
 
 from .ik import BRANCHES
-from .trajectory import COLUMNS, all_samples
+from .trajectory import COLUMNS, WORKING_DIGITS, written_samples
 
 STYLE = {"elbow_down": "-", "elbow_up": "--"}
 DPI, SIZE = 100, (7.0, 4.2)
 
 
+RC = {"font.family": ["DejaVu Sans"],  # bundled with matplotlib: no system font can take its place
+      "font.size": 9, "axes.grid": True, "grid.alpha": 0.3, "savefig.dpi": DPI, "path.simplify": False}
+
+
 def _pyplot():
+    """pyplot on Agg with matplotlib's built-in defaults and RC."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    plt.rcParams.update({"font.size": 9, "axes.grid": True, "grid.alpha": 0.3, "savefig.dpi": DPI,
-                         "path.simplify": False})
+    plt.style.use("default")  # the built-in style: no matplotlibrc of this machine or folder takes part
+    plt.rcParams.update(RC)
     return plt
 
 
@@ -46,7 +56,7 @@ def _time_figure(plt, path: str, title: str, pairs, panels: int = 1):
                              squeeze=False, sharex=True)
     for ax, (group, ylabel) in zip(axes[:, 0], pairs):
         for branch in BRANCHES:
-            rows = all_samples()[(path, branch)]
+            rows = written_samples()[(path, branch)]
             t = rows[:, 0]
             for column, label in group:
                 ax.plot(t, rows[:, COLUMNS.index(column)], STYLE[branch], label=f"{label} ({branch})")
@@ -58,19 +68,29 @@ def _time_figure(plt, path: str, title: str, pairs, panels: int = 1):
     return _png(fig)
 
 
+def arm_points(theta1: float, theta2: float) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Elbow and tool point (m) of the 2R arm with 1 m links at joint angles (rad).
+
+    Evaluated in mpmath and rounded to the nearest double: the same on every machine
+    (NumPy's vectorised cos and sin differ in the last bits from one CPU to another).
+    """
+    with mpmath.workdps(WORKING_DIGITS):
+        a, b = mpmath.mpf(theta1), mpmath.mpf(theta1) + mpmath.mpf(theta2)
+        elbow = (mpmath.cos(a), mpmath.sin(a))
+        tip = (elbow[0] + mpmath.cos(b), elbow[1] + mpmath.sin(b))
+        return (float(elbow[0]), float(elbow[1])), (float(tip[0]), float(tip[1]))
+
+
 def _configurations(plt, path: str, title: str) -> bytes:
     """The arm drawn every 0.3 s along the path (links 1 m each), one panel per branch."""
     fig, axes = plt.subplots(1, 2, figsize=SIZE, sharey=True)
     for ax, branch in zip(axes, BRANCHES):
-        rows = all_samples()[(path, branch)]
-        th1, th2 = _columns(rows, "theta1", "theta2")
-        for k in range(0, len(rows), 30):
-            elbow = (np.cos(th1[k]), np.sin(th1[k]))
-            tip = (elbow[0] + np.cos(th1[k] + th2[k]), elbow[1] + np.sin(th1[k] + th2[k]))
+        rows = written_samples()[(path, branch)]
+        points = [arm_points(a, b) for a, b in zip(*_columns(rows, "theta1", "theta2"))]
+        for elbow, tip in points[::30]:
             ax.plot([0, elbow[0], tip[0]], [0, elbow[1], tip[1]], "-o", color="0.45", markersize=3, linewidth=1)
-        x = np.cos(th1) + np.cos(th1 + th2)
-        y = np.sin(th1) + np.sin(th1 + th2)
-        ax.plot(x, y, "r-", linewidth=1.5, label="tool path")
+        ax.plot([tip[0] for _, tip in points], [tip[1] for _, tip in points], "r-", linewidth=1.5,
+                label="tool path")
         ax.set_title(branch)
         ax.set_xlabel("x [m]")
         ax.set_aspect("equal")

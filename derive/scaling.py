@@ -80,9 +80,20 @@ def csv_text(table: list[dict]) -> str:
     return "\n".join(out) + "\n"
 
 
-def plot_png(table: list[dict]) -> bytes:
+def read_csv(text: str) -> list[dict[str, int | str]]:
+    """The table of a scaling.csv written by csv_text (counts as ints, ``joints`` as text)."""
+    header, *lines = text.splitlines()
+    if header.split(",") != COLUMNS:
+        raise ValueError(f"unexpected scaling CSV header {header!r}")
+    table = [dict(zip(COLUMNS, line.split(","))) for line in lines]
+    return [{c: v if c == "joints" else int(v) for c, v in r.items()} for r in table]
+
+
+def plot_png(csv: str) -> bytes:
+    """generated/scaling.png, drawn from the written scaling.csv text (so that it follows its bytes)."""
     from .plots import _png, _pyplot  # the pinned, metadata-free Agg set-up of the figures
 
+    table = read_csv(csv)
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     n = [r["n"] for r in table]
@@ -96,5 +107,5 @@ def plot_png(table: list[dict]) -> bytes:
 
 
 def products() -> dict[str, str | bytes]:
-    table = rows()
-    return {"scaling.csv": csv_text(table), "scaling.png": plot_png(table)}
+    csv = csv_text(rows())
+    return {"scaling.csv": csv, "scaling.png": plot_png(csv)}

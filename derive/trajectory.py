@@ -12,6 +12,12 @@ joint motion is the closed form that is also emitted as C (``thesis_planar2_ik_m
 q = IK(x), qd = J^-1 xd, qdd = J^-1 (xdd - Jdot qd).  Torques are those of
 ``siciliano_planar2`` (gravity 9.81 m/s^2 along -y): link-only (the thesis's tau1, tau2)
 and joint-side with the motors of Siciliano 7.3.2.
+
+The written numbers are the same on every machine: the tool motion is exact (rational
+polynomials in t), the joint motion and torques are evaluated in mpmath with
+WORKING_DIGITS digits (pure integer arithmetic, no libm or SIMD kernels whose last bits
+vary by CPU) and rounded to the nearest double; the CSVs carry WRITTEN_DIGITS significant
+digits, and a value below its column's resolution is written as 0.
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cache
 
+import mpmath
 import numpy as np
 import sympy as sp
 
@@ -32,6 +39,8 @@ from .program import Program, lambdify
 T = symbol("t")
 DURATION = sp.Rational(12, 5)
 STEP = sp.Rational(1, 100)
+WORKING_DIGITS = 40  # decimal digits of the evaluation: its error stays far below the written digits
+WRITTEN_DIGITS = 12  # significant digits in the CSVs
 COLUMNS = ("t", "theta1", "theta2", "omega1", "omega2", "epsilon1", "epsilon2",
            "tau1_links", "tau2_links", "tau1", "tau2")
 
@@ -78,9 +87,9 @@ def _ik_motion(branch: str):
     program = Program()
     program.assignments.extend(assignments)
     args = [list(symbols["x"]), list(symbols["xd"]), list(symbols["xdd"]), list(model.parameters)]
-    f = lambdify(program, args, [q, qd, qdd])
-    exists = lambdify(program, args, [c for c, _ in checks])
-    p = [float(lengths.get(s.name, 0.0)) for s in model.parameters]  # only L1, L2 enter the kinematics
+    f = lambdify(program, args, [list(q), list(qd), list(qdd)], modules="mpmath")
+    exists = lambdify(program, args, [c for c, _ in checks], modules="mpmath")
+    p = [lengths.get(s.name, 0) for s in model.parameters]  # only L1, L2 enter the kinematics
     return f, exists, p, [m for _, m in checks]
 
 
@@ -88,59 +97,124 @@ def _ik_motion(branch: str):
 def _path_functions(name: str):
     path = PATHS[name]
     pos = sp.Matrix([path.x, path.y])
-    return [sp.lambdify(T, list(e), "math") for e in (pos, pos.diff(T), pos.diff(T, 2))]
+    return [sp.lambdify(T, list(e), "sympy") for e in (pos, pos.diff(T), pos.diff(T, 2))]
+
+
+def _exact_tool_motion(name: str, t) -> tuple[list[sp.Rational], ...]:
+    """Position, velocity, acceleration of the tool at time t, exactly (the paths are polynomials in t)."""
+    t = sp.Rational(t)  # a float t is taken at its exact binary value
+    return tuple([sp.Rational(v) for v in f(t)] for f in _path_functions(name))
 
 
 def tool_motion(name: str, t: float) -> tuple[list[float], list[float], list[float]]:
-    """Position, velocity, acceleration of the tool on a path at time t."""
-    return tuple(f(t) for f in _path_functions(name))
+    """Position (m), velocity (m/s), acceleration (m/s^2) of the tool on a path at time t (s)."""
+    return tuple([float(v) for v in part] for part in _exact_tool_motion(name, t))
 
 
-def joint_motion(name: str, branch: str, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(q, qd, qdd) of the arm following a path; TrajectoryError out of reach or at a singularity."""
+def _mpf(value) -> mpmath.mpf:
+    """An exact rational (or a float, at its binary value) as a number of the working precision."""
+    if isinstance(value, sp.Rational):
+        return mpmath.mpf(int(value.p)) / int(value.q)
+    return mpmath.mpf(value)
+
+
+def _joint_motion(name: str, branch: str, t) -> tuple[list, list, list]:
+    """(q, qd, qdd) as mpmath numbers; call under ``mpmath.workdps(WORKING_DIGITS)``."""
     if branch not in BRANCHES:
         raise ValueError(f"unknown branch {branch!r}; expected one of {BRANCHES}")
     f, exists, p, messages = _ik_motion(branch)
-    x, xd, xdd = tool_motion(name, t)
+    x, xd, xdd = ([_mpf(v) for v in part] for part in _exact_tool_motion(name, t))
+    p = [_mpf(sp.Rational(v)) for v in p]
     for value, message in zip(exists(x, xd, xdd, p), messages):
-        if not float(value) >= 0:
-            raise TrajectoryError(f"path {name!r}, branch {branch}: {message} at t = {t:g} s, "
-                                  f"tool point (x, y) = ({x[0]:.6g}, {x[1]:.6g}) m")
-    q, qd, qdd = (np.asarray(v, float).ravel() for v in f(x, xd, xdd, p))
-    return q, qd, qdd
+        if not value >= 0:
+            raise TrajectoryError(f"path {name!r}, branch {branch}: {message} at t = {float(t):g} s, "
+                                  f"tool point (x, y) = ({float(x[0]):.6g}, {float(x[1]):.6g}) m")
+    return tuple(f(x, xd, xdd, p))
+
+
+def _floats(values) -> np.ndarray:
+    return np.array([float(v) for v in values])  # mpmath rounds to the nearest double
+
+
+def joint_motion(name: str, branch: str, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, qd, qdd) in rad, rad/s, rad/s^2 of the arm following a path at time t (s).
+
+    Evaluated with WORKING_DIGITS decimal digits and rounded to the nearest double, so the
+    values are the same on every machine.  TrajectoryError out of reach or at a singularity.
+    """
+    with mpmath.workdps(WORKING_DIGITS):
+        return tuple(_floats(v) for v in _joint_motion(name, branch, t))
 
 
 @cache
 def _torques(motors: bool):
     model = numeric(load("siciliano_planar2"))
     tau = dyn.tau(model, motors=motors)
-    return sp.lambdify([list(model.q), list(model.qd), list(model.qdd)], list(tau), "math")
+    return sp.lambdify([list(model.q), list(model.qd), list(model.qdd)], list(tau), "mpmath")
 
 
 def torques(q, qd, qdd, motors: bool) -> np.ndarray:
-    """Joint torques of Siciliano's arm (N m): link-only or joint-side with motors."""
-    return np.asarray(_torques(motors)(list(q), list(qd), list(qdd)), float)
+    """Joint torques of Siciliano's arm (N m): link-only or joint-side with motors.
+
+    q, qd, qdd in rad, rad/s, rad/s^2 (floats at their binary value, or mpmath numbers).
+    """
+    with mpmath.workdps(WORKING_DIGITS):
+        return _floats(_torques(motors)(*([mpmath.mpf(v) for v in x] for x in (q, qd, qdd))))
 
 
 def sample(name: str, branch: str) -> np.ndarray:
-    """Rows of COLUMNS every 0.01 s from 0 to 2.4 s inclusive."""
+    """Rows of COLUMNS every 0.01 s from 0 to 2.4 s inclusive (nearest doubles of the exact motion)."""
     rows = []
-    for t in times():
-        q, qd, qdd = joint_motion(name, branch, float(t))
-        rows.append([float(t), *q, *qd, *qdd, *torques(q, qd, qdd, False), *torques(q, qd, qdd, True)])
+    with mpmath.workdps(WORKING_DIGITS):
+        for t in times():
+            q, qd, qdd = _joint_motion(name, branch, t)
+            taus = [_torques(motors)(q, qd, qdd) for motors in (False, True)]
+            rows.append(_floats([_mpf(t), *q, *qd, *qdd, *taus[0], *taus[1]]))
     return np.array(rows)
 
 
+def column_floors(rows: np.ndarray) -> np.ndarray:
+    """Per column, the magnitude at or below which a value is written as 0.
+
+    The last written digit of the column's largest value: a smaller value is below the
+    resolution of the column (and would otherwise show only rounding noise, e.g. 1e-16 for
+    a rate that is exactly 0).
+    """
+    return np.max(np.abs(rows), axis=0) * float(f"1e-{WRITTEN_DIGITS}")  # a literal, not pow()
+
+
+def number_text(value: float, floor: float = 0.0) -> str:
+    """``value`` with WRITTEN_DIGITS significant digits, or "0" at or below ``floor``."""
+    return "0" if abs(value) <= floor else f"{value:.{WRITTEN_DIGITS}g}"
+
+
 def csv_text(rows: np.ndarray) -> str:
-    """CSV with the COLUMNS header; 12 significant digits (deterministic across runs)."""
+    """CSV with the COLUMNS header; WRITTEN_DIGITS significant digits, values below a column's
+    resolution as 0 (see column_floors)."""
+    floors = column_floors(rows)
     lines = [",".join(COLUMNS)]
-    lines += [",".join(f"{v:.12g}" if v != 0 else "0" for v in row) for row in rows]
+    lines += [",".join(number_text(v, f) for v, f in zip(row, floors)) for row in rows]
     return "\n".join(lines) + "\n"
+
+
+def read_csv(text: str) -> np.ndarray:
+    """The rows of a CSV written by csv_text (the header checked)."""
+    header, *lines = text.splitlines()
+    if header.split(",") != list(COLUMNS):
+        raise ValueError(f"unexpected trajectory CSV header {header!r}")
+    return np.array([[float(v) for v in line.split(",")] for line in lines])
 
 
 @cache
 def all_samples() -> dict[tuple[str, str], np.ndarray]:
+    """Full-precision samples (nearest doubles), keyed by (path, branch)."""
     return {(name, branch): sample(name, branch) for name in PATHS for branch in BRANCHES}
+
+
+@cache
+def written_samples() -> dict[tuple[str, str], np.ndarray]:
+    """The samples as written to the CSVs (rounded): what the figures and the README show."""
+    return {key: read_csv(csv_text(rows)) for key, rows in all_samples().items()}
 
 
 def summary_md() -> str:
@@ -156,7 +230,7 @@ def summary_md() -> str:
     out += [f"- `{p.name}`: {p.title}; {p.note}." for p in PATHS.values()]
     out += ["", "| path | branch | max abs tau1 links | max abs tau2 links | max abs tau1 | max abs tau2 |",
             "|---|---|---:|---:|---:|---:|"]
-    for (name, branch), rows in all_samples().items():
+    for (name, branch), rows in written_samples().items():
         peaks = np.max(np.abs(rows[:, 7:11]), axis=0)
         out.append(f"| {name} | {branch} | " + " | ".join(f"{v:.1f}" for v in peaks) + " |")
     out += ["", "Figures `fig3_*.png` redraw the thesis's figures 3.4-3.8 and 3.10-3.17 from these data, both "
@@ -173,4 +247,4 @@ def products() -> dict[str, str]:
 
 
 __all__ = ["PATHS", "COLUMNS", "TrajectoryError", "times", "tool_motion", "joint_motion", "torques", "sample",
-           "csv_text", "products"]
+           "csv_text", "read_csv", "written_samples", "products"]
