@@ -5,18 +5,17 @@ byte-reproducible on every machine: the figures are drawn from the numbers as wr
 the CSVs (not from the full-precision samples), the arm's joint positions are computed
 from them in mpmath and rounded, and rendering uses the Agg backend with matplotlib's own
 default style (no matplotlibrc of the user or of the current folder), its bundled DejaVu
-Sans only, fixed size and resolution, and no metadata.  matplotlib's version is pinned in
+Sans only, fixed size and resolution; derive.png encodes the pixels.  matplotlib's version is pinned in
 pyproject.toml because its rasteriser decides the bytes.
 """
 
 from __future__ import annotations
 
-import io
-
 import mpmath
 import numpy as np
 
 from .ik import BRANCHES
+from .png import encode
 from .trajectory import COLUMNS, WORKING_DIGITS, written_samples
 
 STYLE = {"elbow_down": "-", "elbow_up": "--"}
@@ -24,7 +23,8 @@ DPI, SIZE = 100, (7.0, 4.2)
 
 
 RC = {"font.family": ["DejaVu Sans"],  # bundled with matplotlib: no system font can take its place
-      "font.size": 9, "axes.grid": True, "grid.alpha": 0.3, "savefig.dpi": DPI, "path.simplify": False}
+      "font.size": 9, "axes.grid": True, "grid.alpha": 0.3, "figure.dpi": DPI, "savefig.dpi": DPI,
+      "path.simplify": False}
 
 
 def _pyplot():
@@ -40,10 +40,11 @@ def _pyplot():
 
 
 def _png(fig) -> bytes:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", metadata={"Software": None})
+    """The figure rendered by Agg, encoded by derive.png (bytes independent of Pillow and zlib)."""
+    fig.canvas.draw()
+    pixels = np.asarray(fig.canvas.buffer_rgba()).copy()
     fig.clf()
-    return buffer.getvalue()
+    return encode(pixels)
 
 
 def _columns(rows: np.ndarray, *names: str) -> list[np.ndarray]:

@@ -94,16 +94,16 @@ def _ik_motion(branch: str):
 
 
 @cache
-def _path_functions(name: str):
+def _path_derivatives(name: str) -> tuple[sp.Matrix, ...]:
     path = PATHS[name]
     pos = sp.Matrix([path.x, path.y])
-    return [sp.lambdify(T, list(e), "sympy") for e in (pos, pos.diff(T), pos.diff(T, 2))]
+    return pos, pos.diff(T), pos.diff(T, 2)
 
 
 def _exact_tool_motion(name: str, t) -> tuple[list[sp.Rational], ...]:
     """Position, velocity, acceleration of the tool at time t, exactly (the paths are polynomials in t)."""
     t = sp.Rational(t)  # a float t is taken at its exact binary value
-    return tuple([sp.Rational(v) for v in f(t)] for f in _path_functions(name))
+    return tuple([sp.Rational(v.xreplace({T: t})) for v in part] for part in _path_derivatives(name))
 
 
 def tool_motion(name: str, t: float) -> tuple[list[float], list[float], list[float]]:
@@ -162,35 +162,51 @@ def torques(q, qd, qdd, motors: bool) -> np.ndarray:
         return _floats(_torques(motors)(*([mpmath.mpf(v) for v in x] for x in (q, qd, qdd))))
 
 
-def sample(name: str, branch: str) -> np.ndarray:
-    """Rows of COLUMNS every 0.01 s from 0 to 2.4 s inclusive (nearest doubles of the exact motion)."""
+def exact_sample(name: str, branch: str) -> list[list[mpmath.mpf]]:
+    """Rows of COLUMNS every 0.01 s from 0 to 2.4 s inclusive, with WORKING_DIGITS digits."""
     rows = []
     with mpmath.workdps(WORKING_DIGITS):
         for t in times():
             q, qd, qdd = _joint_motion(name, branch, t)
             taus = [_torques(motors)(q, qd, qdd) for motors in (False, True)]
-            rows.append(_floats([_mpf(t), *q, *qd, *qdd, *taus[0], *taus[1]]))
-    return np.array(rows)
+            rows.append([_mpf(t), *q, *qd, *qdd, *taus[0], *taus[1]])
+    return rows
 
 
-def column_floors(rows: np.ndarray) -> np.ndarray:
+def sample(name: str, branch: str) -> np.ndarray:
+    """Rows of COLUMNS every 0.01 s from 0 to 2.4 s inclusive (nearest doubles of the exact motion)."""
+    return np.array([_floats(row) for row in exact_sample(name, branch)])
+
+
+def column_floors(rows) -> np.ndarray:
     """Per column, the magnitude at or below which a value is written as 0.
 
     The last written digit of the column's largest value: a smaller value is below the
     resolution of the column (and would otherwise show only rounding noise, e.g. 1e-16 for
     a rate that is exactly 0).
     """
-    return np.max(np.abs(rows), axis=0) * float(f"1e-{WRITTEN_DIGITS}")  # a literal, not pow()
+    largest = np.max(np.abs(np.array([[float(v) for v in row] for row in rows])), axis=0)
+    return largest * float(f"1e-{WRITTEN_DIGITS}")  # a literal, not pow()
 
 
-def number_text(value: float, floor: float = 0.0) -> str:
-    """``value`` with WRITTEN_DIGITS significant digits, or "0" at or below ``floor``."""
-    return "0" if abs(value) <= floor else f"{value:.{WRITTEN_DIGITS}g}"
+def number_text(value, floor: float = 0.0) -> str:
+    """``value`` (an mpmath number or a float) with WRITTEN_DIGITS significant digits, or "0" at or
+    below ``floor``.
+
+    Rounded from ``value`` itself, not from its nearest double: a value just past a rounding
+    boundary (-94.962721147750011) keeps its correct last digit (-94.9627211478).  The
+    decimal has fewer than 15 digits, so its nearest double prints back as the same digits.
+    """
+    if abs(value) <= floor:
+        return "0"
+    with mpmath.workdps(WORKING_DIGITS):
+        decimal = mpmath.nstr(mpmath.mpf(value), WRITTEN_DIGITS, min_fixed=-mpmath.inf, max_fixed=mpmath.inf)
+    return f"{float(decimal):.{WRITTEN_DIGITS}g}"
 
 
-def csv_text(rows: np.ndarray) -> str:
+def csv_text(rows) -> str:
     """CSV with the COLUMNS header; WRITTEN_DIGITS significant digits, values below a column's
-    resolution as 0 (see column_floors)."""
+    resolution as 0 (see column_floors).  ``rows``: mpmath numbers (exact_sample) or floats."""
     floors = column_floors(rows)
     lines = [",".join(COLUMNS)]
     lines += [",".join(number_text(v, f) for v, f in zip(row, floors)) for row in rows]
@@ -206,15 +222,21 @@ def read_csv(text: str) -> np.ndarray:
 
 
 @cache
+def exact_samples() -> dict[tuple[str, str], list[list[mpmath.mpf]]]:
+    """exact_sample of every path and branch, keyed by (path, branch)."""
+    return {(name, branch): exact_sample(name, branch) for name in PATHS for branch in BRANCHES}
+
+
+@cache
 def all_samples() -> dict[tuple[str, str], np.ndarray]:
-    """Full-precision samples (nearest doubles), keyed by (path, branch)."""
-    return {(name, branch): sample(name, branch) for name in PATHS for branch in BRANCHES}
+    """The samples as nearest doubles, keyed by (path, branch)."""
+    return {key: np.array([_floats(row) for row in rows]) for key, rows in exact_samples().items()}
 
 
 @cache
 def written_samples() -> dict[tuple[str, str], np.ndarray]:
     """The samples as written to the CSVs (rounded): what the figures and the README show."""
-    return {key: read_csv(csv_text(rows)) for key, rows in all_samples().items()}
+    return {key: read_csv(csv_text(rows)) for key, rows in exact_samples().items()}
 
 
 def summary_md() -> str:
@@ -241,7 +263,7 @@ def summary_md() -> str:
 
 def products() -> dict[str, str]:
     """generated/trajectories/<path>_<branch>.csv and README.md"""
-    out = {f"trajectories/{name}_{branch}.csv": csv_text(rows) for (name, branch), rows in all_samples().items()}
+    out = {f"trajectories/{name}_{branch}.csv": csv_text(rows) for (name, branch), rows in exact_samples().items()}
     out["trajectories/README.md"] = summary_md()
     return out
 

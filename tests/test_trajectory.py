@@ -9,6 +9,7 @@ import re
 import subprocess
 from pathlib import Path
 
+import mpmath
 import numpy as np
 import pytest
 import sympy as sp
@@ -18,6 +19,7 @@ from derive import trajectory as tr
 from derive.ik import BRANCHES
 from derive.loader import load
 from derive.model import numeric
+from derive.plots import arm_points
 
 ROOT = Path(__file__).resolve().parents[1]
 GENERATED = ROOT / "generated"
@@ -196,3 +198,78 @@ def test_controller_tracks_worse_with_a_wrong_model(controller):
 def test_controller_refuses_bad_options(controller):
     run = subprocess.run([str(controller), "--model", "nonsense"], capture_output=True, text=True)
     assert run.returncode == 2 and "bad option" in run.stderr
+
+
+# --- the written numbers: correctly rounded, the same on every machine --------------------
+
+def _exact_row(name: str, branch: str, t: sp.Rational) -> list[sp.Expr]:
+    """One CSV row derived independently of the sampler: SymPy's closed forms at exact t, unevaluated."""
+    from derive import dynamics as dyn
+    from derive.ik import planar_ik
+
+    path, s = tr.PATHS[name], sp.Symbol("s", real=True)
+    x, y = sp.Symbol("x", real=True), sp.Symbol("y", real=True)
+    theta, _ = planar_ik(load("thesis_planar2"), x, y, branch)
+    theta = theta.subs({sp.Symbol("L1", real=True): 1, sp.Symbol("L2", real=True): 1})
+    q_of_s = theta.subs({x: path.x.subs(tr.T, s), y: path.y.subs(tr.T, s)})
+    q, qd, qdd = (q_of_s.diff(s, k).subs(s, t) for k in range(3))
+    sic = numeric(load("siciliano_planar2"))
+    state = dict(zip([*sic.q, *sic.qd, *sic.qdd], [*q, *qd, *qdd]))
+    taus = [[e.xreplace(state) for e in dyn.tau(sic, motors=m)] for m in (False, True)]
+    return [t, *q, *qd, *qdd, *taus[0], *taus[1]]
+
+
+# rows with a value that double-precision evaluation rounds the wrong way at 12 digits
+# (tau2_links at t = 1.82 is -94.96272114775 to 13 digits), and rows with exact zeros
+ROWS = [("curve", "elbow_down", 182), ("curve", "elbow_up", 209), ("line", "elbow_down", 120),
+        ("curve", "elbow_up", 120), ("line", "elbow_up", 0), ("curve", "elbow_down", 240)]
+
+
+@pytest.mark.parametrize("name, branch, k", ROWS)
+def test_written_numbers_are_the_exact_values_correctly_rounded(name, branch, k):
+    text = (GENERATED / "trajectories" / f"{name}_{branch}.csv").read_text(encoding="utf-8").splitlines()
+    floors = tr.column_floors(tr.read_csv("\n".join(text)))
+    written = text[1 + k].split(",")
+    for column, value, floor, got in zip(tr.COLUMNS, _exact_row(name, branch, sp.Rational(k, 100)), floors, written):
+        exact = mpmath.mpf(str(sp.N(value, 40)))
+        want = "0" if abs(exact) <= floor else mpmath.nstr(exact, tr.WRITTEN_DIGITS, strip_zeros=False)
+        if want != "0":
+            assert float(got) == float(want), (column, got, exact)
+        else:
+            assert got == "0", (column, got, exact)
+
+
+def test_rates_that_are_exactly_zero_are_written_as_zero():
+    """At t = 1.2 s the tool crosses x = 0, where d(c2)/dt = x xd + y yd = 0 on both paths: omega2 = 0 exactly
+    (double-precision evaluation gives about 1e-16 there, with a CPU-dependent value)."""
+    for name, branch in COMBOS:
+        rows = (GENERATED / "trajectories" / f"{name}_{branch}.csv").read_text(encoding="utf-8").splitlines()
+        row = dict(zip(tr.COLUMNS, rows[1 + 120].split(",")))
+        assert row["t"] == "1.2" and row["omega2"] == "0", (name, branch, row)
+
+
+def test_values_below_the_resolution_of_their_column_are_zero():
+    rows = np.zeros((3, len(tr.COLUMNS)))
+    rows[:, 0] = [0.0, 0.01, 0.02]
+    rows[:, 1] = [2.5, 1e-16, -2.5e-12]  # 2.5e-12 is the column's last written digit: 0
+    rows[:, 2] = [1e-16, 3e-17, 0.0]  # a column of small values keeps them: its own scale
+    rows[:, 3] = [-0.0, 0.0, 0.0]
+    lines = [r.split(",") for r in tr.csv_text(rows).splitlines()[1:]]
+    assert [r[1] for r in lines] == ["2.5", "0", "0"]
+    assert [r[2] for r in lines] == ["1e-16", "3e-17", "0"]
+    assert [r[3] for r in lines] == ["0", "0", "0"]
+    assert [r[0] for r in lines] == ["0", "0.01", "0.02"]
+    back = tr.read_csv(tr.csv_text(rows))
+    assert back[0, 1] == 2.5 and back[1, 2] == 3e-17
+
+
+def test_figures_are_drawn_from_the_written_numbers():
+    """The arm points of the configuration figures: forward kinematics of the written angles."""
+    rows = tr.written_samples()[("curve", "elbow_up")]
+    fk = _fk()
+    for row in rows[::10]:
+        elbow, tip = arm_points(row[1], row[2])
+        assert np.allclose(tip, fk(row[1:3]), rtol=0, atol=1e-14)
+        assert np.hypot(*elbow) == pytest.approx(1.0, abs=1e-15)
+    assert tr.csv_text(tr.all_samples()[("curve", "elbow_up")]) == \
+        (GENERATED / "trajectories" / "curve_elbow_up.csv").read_text(encoding="utf-8")
