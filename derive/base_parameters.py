@@ -24,11 +24,13 @@ Names follow Khalil: a retained parameter that absorbs others gets an R
 from __future__ import annotations
 
 import functools
+import math
 import random
 import re
 from dataclasses import dataclass
 from decimal import Decimal
 
+import mpmath
 import sympy as sp
 from sympy.polys.domains import QQ
 from sympy.polys.matrices import DomainMatrix
@@ -135,44 +137,62 @@ def _exact(model, program, Y, pi, seed):
 
 NUMERIC_DIGITS = 12  # significant digits of the coefficients found numerically
 NUMERIC_TOLERANCE = 1e-9  # a column is dependent when its residual is below this, relative to its norm
+WORKING_DIGITS = 40  # decimal digits of the numeric route's arithmetic
 
 
 def _numeric(model, program, Y, pi, seed):
     """The same choice by floating point: Gram–Schmidt in π's order with a relative tolerance.
 
     For models whose constants are not rational (rotations by 0.3 rad); the
-    coefficients are least-squares solutions rounded to NUMERIC_DIGITS digits.
+    coefficients are least-squares solutions rounded to NUMERIC_DIGITS digits.  The
+    arithmetic is mpmath's with WORKING_DIGITS digits at states drawn by Python's own
+    generator, so the rounded coefficients (and the code emitted with them) are the same
+    on every machine: no BLAS kernel or libm whose last bits vary by CPU takes part, and
+    the residuals of dependent columns (about 1e-38) are far from the tolerance.
     """
-    import numpy as np  # here, not at import: only this route needs it
-
     state = list(model.q) + list(model.qd) + list(model.qdd)
     other = _constants(program, Y, model)
     if other:
         raise ValueError(f"{model.id}: base parameters need exact constants or numeric values for "
                          f"{', '.join(map(str, other))}")
-    f = lambdify(program, state, Y)
-    rng = np.random.default_rng(seed)
-    W = np.vstack([np.asarray(f(*rng.uniform(-np.pi, np.pi, len(state))), float)
-                   for _ in range(3 * (-(-len(pi) // model.dof)) + 10)])
-    norms = np.linalg.norm(W, axis=0)
-    scale = max(norms.max(), 1.0)
-    zero = tuple(d for d in range(len(pi)) if norms[d] <= NUMERIC_TOLERANCE * scale)
-    columns, Q = [], np.zeros((W.shape[0], 0))
-    for d in range(len(pi)):
-        if d in zero:
-            continue
-        r = W[:, d] - Q @ (Q.T @ W[:, d])
-        r = r - Q @ (Q.T @ r)  # twice is enough
-        if np.linalg.norm(r) > NUMERIC_TOLERANCE * norms[d]:
-            columns.append(d)
-            Q = np.hstack([Q, (r / np.linalg.norm(r))[:, None]])
-    C, *_ = np.linalg.lstsq(W[:, columns], W, rcond=None)
-    coeff = sp.zeros(len(columns), len(pi))
-    for i in range(len(columns)):
-        for d in (d for d in range(len(pi)) if d not in zero):
-            c = float(C[i, d])
-            if abs(c) * norms[columns[i]] > NUMERIC_TOLERANCE * norms[d]:  # above the rounding of column d
-                coeff[i, d] = sp.Rational(f"{c:.{NUMERIC_DIGITS}g}")  # the rounded decimal, printed as such
+    f = lambdify(program, state, list(Y), modules="mpmath")
+    rng = random.Random(seed)
+    n = len(pi)
+    with mpmath.workdps(WORKING_DIGITS):
+        W = []  # stacked rows of Y at the random states
+        for _ in range(3 * (-(-n // model.dof)) + 10):
+            values = f(*(mpmath.mpf(rng.uniform(-math.pi, math.pi)) for _ in state))
+            W += [values[i * n:(i + 1) * n] for i in range(Y.rows)]
+        cols = [[row[d] for row in W] for d in range(n)]
+        norms = [mpmath.sqrt(mpmath.fdot(c, c)) for c in cols]
+        scale = max(max(norms), 1)
+        zero = tuple(d for d in range(n) if norms[d] <= NUMERIC_TOLERANCE * scale)
+        columns, Q = [], []
+        for d in range(n):
+            if d in zero:
+                continue
+            r = cols[d]
+            for _ in range(2):  # twice is enough
+                for q in Q:
+                    k = mpmath.fdot(q, r)
+                    r = [a - k * b for a, b in zip(r, q)]
+            size = mpmath.sqrt(mpmath.fdot(r, r))
+            if size > NUMERIC_TOLERANCE * norms[d]:
+                columns.append(d)
+                Q.append([a / size for a in r])
+        # least squares W_b C = W through the normal equations (40 digits cover their conditioning)
+        base = [cols[b] for b in columns]
+        normal = mpmath.matrix([[mpmath.fdot(u, v) for v in base] for u in base])
+        rhs = mpmath.matrix([[mpmath.fdot(u, c) for c in cols] for u in base])
+        C = mpmath.inverse(normal) * rhs if columns else None
+        coeff = sp.zeros(len(columns), n)
+        for i in range(len(columns)):
+            for d in (d for d in range(n) if d not in zero):
+                c = C[i, d]
+                if abs(c) * norms[columns[i]] > NUMERIC_TOLERANCE * norms[d]:  # above the rounding of column d
+                    # the rounded decimal, printed as such
+                    coeff[i, d] = sp.Rational(mpmath.nstr(c, NUMERIC_DIGITS, min_fixed=-mpmath.inf,
+                                                          max_fixed=mpmath.inf))
     for i, b in enumerate(columns):
         coeff[i, b] = sp.Integer(1)
     return tuple(columns), coeff, zero

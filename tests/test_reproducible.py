@@ -42,7 +42,29 @@ try:
 except ImportError:  # NumPy 1.x
     from numpy.core._multiarray_umath import __cpu_features__
 
-out, committed, what = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]
+out, committed, what, mode = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3], sys.argv[4]
+if mode == "last-bit":
+    # Another CPU's kernels or another libm: every inexact result of the transcendental
+    # functions one unit in the last place higher (exact results such as sin 0 stay).
+    import math
+    import numpy
+
+    def nudged_numpy(f):
+        def g(*args, **kwargs):
+            y = f(*args, **kwargs)
+            return numpy.where((y == 0) | (numpy.abs(y) == 1), y, numpy.nextafter(y, numpy.inf))
+        return g
+
+    def nudged_math(f):
+        def g(*args):
+            y = f(*args)
+            return y if y in (0.0, 1.0, -1.0) else math.nextafter(y, math.inf)
+        return g
+
+    for name in ("sin", "cos", "tan", "arcsin", "arccos", "arctan", "arctan2", "exp", "tanh"):
+        setattr(numpy, name, nudged_numpy(getattr(numpy, name)))
+    for name in ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "tanh"):
+        setattr(math, name, nudged_math(getattr(math, name)))
 files = {}
 if what == "trajectories":
     from derive.plots import figures
@@ -89,20 +111,25 @@ def _child_env(features: list[str]) -> dict[str, str]:
     return env
 
 
+def _run_child(what: str, mode: str, env: dict, tmp_path: Path) -> tuple[dict, dict[str, bytes]]:
+    out = tmp_path / what
+    run = subprocess.run([sys.executable, "-c", CHILD, str(out), str(GENERATED), what, mode], cwd=tmp_path,
+                         env=env, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-3000:]
+    report = json.loads(run.stdout.strip().splitlines()[-1])
+    return report, {rel: (out / rel).read_bytes() for rel in report["files"]}
+
+
 def _regenerate(what: str, tmp_path: Path) -> tuple[dict, dict[str, bytes]]:
     features = above_baseline()
     if not features:
         pytest.skip(f"this CPU has no SIMD level above NumPy's baseline {list(_numpy_cpu()[0])}: "
                     "nothing to switch off")
-    out = tmp_path / what
-    run = subprocess.run([sys.executable, "-c", CHILD, str(out), str(GENERATED), what], cwd=tmp_path,
-                         env=_child_env(features), capture_output=True, text=True, timeout=600)
-    assert run.returncode == 0, run.stderr[-3000:]
-    report = json.loads(run.stdout.strip().splitlines()[-1])
+    report, files = _run_child(what, "simd-off", _child_env(features), tmp_path)
     assert all(_numpy_cpu()[2][f] for f in features)  # on here, so the child has something to lose
     still_on = sorted(set(features) & set(report["enabled"]))
     assert not still_on, f"NPY_DISABLE_CPU_FEATURES did not take effect in the child: {still_on} still enabled"
-    return report, {rel: (out / rel).read_bytes() for rel in report["files"]}
+    return report, files
 
 
 def _first_difference(rel: str, new: bytes, old: bytes) -> str:
@@ -110,16 +137,16 @@ def _first_difference(rel: str, new: bytes, old: bytes) -> str:
         return f"{rel}: {len(new)} bytes, committed {len(old)}"
     for k, (a, b) in enumerate(zip(new.decode().splitlines(), old.decode().splitlines()), start=1):
         if a != b:
-            return f"{rel} line {k}:\n  without SIMD: {a[:200]}\n  committed:    {b[:200]}"
+            return f"{rel} line {k}:\n  regenerated: {a[:200]}\n  committed:   {b[:200]}"
     return f"{rel}: {len(new)} bytes, committed {len(old)}"
 
 
-def _compare(files: dict[str, bytes]) -> None:
+def _compare(files: dict[str, bytes], how: str = "") -> None:
     assert files
     differ = [_first_difference(rel, data, (GENERATED / rel).read_bytes()) for rel, data in files.items()
               if not (GENERATED / rel).is_file() or (GENERATED / rel).read_bytes() != data]
-    assert not differ, "written differently without this CPU's SIMD levels " \
-                       f"({' '.join(above_baseline())} off):\n" + "\n".join(differ)
+    how = how or f"without this CPU's SIMD levels ({' '.join(above_baseline())} off)"
+    assert not differ, f"written differently {how}:\n" + "\n".join(differ)
 
 
 def test_trajectories_figures_and_scaling_plot_without_simd(tmp_path):
@@ -127,6 +154,15 @@ def test_trajectories_figures_and_scaling_plot_without_simd(tmp_path):
     assert {"trajectories/line_elbow_up.csv", "trajectories/fig3_07_line_velocities.png",
             "trajectories/README.md", "scaling.png"} <= set(files)
     _compare(files)
+
+
+def test_trajectories_and_figures_do_not_depend_on_the_last_bit_of_numpy_or_libm(tmp_path):
+    """Machines differ by an ulp in sin, cos, atan2, exp of NumPy's kernels and of libm, even
+    where this CPU's SIMD levels agree (NumPy 2.4 has AVX-512 kernels for float64 sin and cos,
+    none for AVX2): the written numbers and figures must not see it."""
+    _, files = _run_child("trajectories", "last-bit", dict(os.environ, PYTHONHASHSEED="0"), tmp_path)
+    assert "trajectories/curve_elbow_up.csv" in files
+    _compare(files, "with sin, cos, atan2, exp one ulp off in NumPy and libm")
 
 
 def test_thesis_diff_without_simd(tmp_path):
