@@ -1,4 +1,4 @@
-"""Every number-bearing file of generated/ is the same without the SIMD levels of this CPU.
+"""Every number-bearing file of generated/ is the same on another CPU.
 
 NumPy picks vectorised kernels per CPU at run time (and glibc's libm picks FMA variants),
 so numbers computed through them can differ in the last bits from one machine to
@@ -6,8 +6,10 @@ another; written at full precision, or rounded right at a digit boundary, they c
 the committed bytes.  Here the numeric products are regenerated in a child process with
 every SIMD level above NumPy's baseline that this CPU has switched off
 (NPY_DISABLE_CPU_FEATURES, read from NumPy at run time; on x86-64 also glibc's AVX2/FMA
-variants through GLIBC_TUNABLES), and compared byte for byte with the committed files.
-The child reports NumPy's enabled features, so the test knows the switch took effect.
+variants through GLIBC_TUNABLES) and, standing for the kernels this CPU does not have,
+NumPy's and libm's sin, cos, atan2, exp one ulp off; the bytes are compared with the
+committed files.  The child reports NumPy's enabled features, so the test knows the
+switch took effect.
 
 The products are those whose numbers come from floating-point evaluation: the
 trajectories (CSVs, README, figures), the scaling figure (drawn from the committed
@@ -42,29 +44,28 @@ try:
 except ImportError:  # NumPy 1.x
     from numpy.core._multiarray_umath import __cpu_features__
 
-out, committed, what, mode = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3], sys.argv[4]
-if mode == "last-bit":
-    # Another CPU's kernels or another libm: every inexact result of the transcendental
-    # functions one unit in the last place higher (exact results such as sin 0 stay).
-    import math
-    import numpy
+out, committed, what = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]
+# Another CPU's kernels or another libm: every inexact result of the transcendental
+# functions one unit in the last place higher (exact results such as sin 0 stay).
+import math
+import numpy
 
-    def nudged_numpy(f):
-        def g(*args, **kwargs):
-            y = f(*args, **kwargs)
-            return numpy.where((y == 0) | (numpy.abs(y) == 1), y, numpy.nextafter(y, numpy.inf))
-        return g
+def nudged_numpy(f):
+    def g(*args, **kwargs):
+        y = f(*args, **kwargs)
+        return numpy.where((y == 0) | (numpy.abs(y) == 1), y, numpy.nextafter(y, numpy.inf))
+    return g
 
-    def nudged_math(f):
-        def g(*args):
-            y = f(*args)
-            return y if y in (0.0, 1.0, -1.0) else math.nextafter(y, math.inf)
-        return g
+def nudged_math(f):
+    def g(*args):
+        y = f(*args)
+        return y if y in (0.0, 1.0, -1.0) else math.nextafter(y, math.inf)
+    return g
 
-    for name in ("sin", "cos", "tan", "arcsin", "arccos", "arctan", "arctan2", "exp", "tanh"):
-        setattr(numpy, name, nudged_numpy(getattr(numpy, name)))
-    for name in ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "tanh"):
-        setattr(math, name, nudged_math(getattr(math, name)))
+for name in ("sin", "cos", "tan", "arcsin", "arccos", "arctan", "arctan2", "exp", "tanh"):
+    setattr(numpy, name, nudged_numpy(getattr(numpy, name)))
+for name in ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "tanh"):
+    setattr(math, name, nudged_math(getattr(math, name)))
 files = {}
 if what == "trajectories":
     from derive.plots import figures
@@ -104,32 +105,37 @@ GLIBC_OFF = "glibc.cpu.hwcaps=-AVX2,-FMA,-FMA4,-AVX2_Usable,-FMA_Usable,-FMA4_Us
 
 
 def _child_env(features: list[str]) -> dict[str, str]:
-    env = dict(os.environ, NPY_DISABLE_CPU_FEATURES=" ".join(features), PYTHONHASHSEED="0")
+    env = dict(os.environ, PYTHONHASHSEED="0")
+    if features:
+        env["NPY_DISABLE_CPU_FEATURES"] = " ".join(features)
     if platform.machine() in ("x86_64", "AMD64"):
         env["GLIBC_TUNABLES"] = GLIBC_OFF  # libm's sin, cos, exp, ... then take their non-FMA paths
     env.pop("MPLBACKEND", None)
     return env
 
 
-def _run_child(what: str, mode: str, env: dict, tmp_path: Path) -> tuple[dict, dict[str, bytes]]:
+def _conditions(features: list[str]) -> str:
+    simd = f"{' '.join(features)} off" if features else "no SIMD level above NumPy's baseline on this CPU"
+    return f"{simd}, and sin, cos, atan2, exp one ulp off in NumPy and libm"
+
+
+def _regenerate(what: str, tmp_path: Path) -> dict[str, bytes]:
+    """The products ``what`` from a child without this CPU's SIMD levels and with nudged last bits.
+
+    NumPy 2.4 has AVX-512 kernels for float64 sin and cos and none for AVX2, so on an AVX2
+    machine switching SIMD off alone leaves them as they are; the ulp nudges stand for the
+    kernels and libm of other machines.
+    """
+    features = above_baseline()
     out = tmp_path / what
-    run = subprocess.run([sys.executable, "-c", CHILD, str(out), str(GENERATED), what, mode], cwd=tmp_path,
-                         env=env, capture_output=True, text=True, timeout=600)
+    run = subprocess.run([sys.executable, "-c", CHILD, str(out), str(GENERATED), what],
+                         cwd=tmp_path, env=_child_env(features), capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr[-3000:]
     report = json.loads(run.stdout.strip().splitlines()[-1])
-    return report, {rel: (out / rel).read_bytes() for rel in report["files"]}
-
-
-def _regenerate(what: str, tmp_path: Path) -> tuple[dict, dict[str, bytes]]:
-    features = above_baseline()
-    if not features:
-        pytest.skip(f"this CPU has no SIMD level above NumPy's baseline {list(_numpy_cpu()[0])}: "
-                    "nothing to switch off")
-    report, files = _run_child(what, "simd-off", _child_env(features), tmp_path)
     assert all(_numpy_cpu()[2][f] for f in features)  # on here, so the child has something to lose
     still_on = sorted(set(features) & set(report["enabled"]))
     assert not still_on, f"NPY_DISABLE_CPU_FEATURES did not take effect in the child: {still_on} still enabled"
-    return report, files
+    return {rel: (out / rel).read_bytes() for rel in report["files"]}
 
 
 def _first_difference(rel: str, new: bytes, old: bytes) -> str:
@@ -141,32 +147,24 @@ def _first_difference(rel: str, new: bytes, old: bytes) -> str:
     return f"{rel}: {len(new)} bytes, committed {len(old)}"
 
 
-def _compare(files: dict[str, bytes], how: str = "") -> None:
+def _compare(files: dict[str, bytes]) -> None:
     assert files
     differ = [_first_difference(rel, data, (GENERATED / rel).read_bytes()) for rel, data in files.items()
               if not (GENERATED / rel).is_file() or (GENERATED / rel).read_bytes() != data]
-    how = how or f"without this CPU's SIMD levels ({' '.join(above_baseline())} off)"
-    assert not differ, f"written differently {how}:\n" + "\n".join(differ)
+    assert not differ, f"written differently with {_conditions(above_baseline())}:\n" + "\n".join(differ)
 
 
-def test_trajectories_figures_and_scaling_plot_without_simd(tmp_path):
-    report, files = _regenerate("trajectories", tmp_path)
+def test_trajectories_figures_and_scaling_plot_on_another_cpu(tmp_path):
+    files = _regenerate("trajectories", tmp_path)
     assert {"trajectories/line_elbow_up.csv", "trajectories/fig3_07_line_velocities.png",
             "trajectories/README.md", "scaling.png"} <= set(files)
     _compare(files)
 
 
-def test_trajectories_and_figures_do_not_depend_on_the_last_bit_of_numpy_or_libm(tmp_path):
-    """Machines differ by an ulp in sin, cos, atan2, exp of NumPy's kernels and of libm, even
-    where this CPU's SIMD levels agree (NumPy 2.4 has AVX-512 kernels for float64 sin and cos,
-    none for AVX2): the written numbers and figures must not see it."""
-    _, files = _run_child("trajectories", "last-bit", dict(os.environ, PYTHONHASHSEED="0"), tmp_path)
-    assert "trajectories/curve_elbow_up.csv" in files
-    _compare(files, "with sin, cos, atan2, exp one ulp off in NumPy and libm")
-
-
-def test_thesis_diff_without_simd(tmp_path):
-    _, files = _regenerate("thesis", tmp_path)
+def test_thesis_diff_on_another_cpu(tmp_path):
+    """The witness points are chosen by double-precision magnitudes at random points: the choice
+    must not hang on the last bits."""
+    files = _regenerate("thesis", tmp_path)
     assert {"thesis/diff.json", "thesis/ERRATA.md"} <= set(files)
     _compare(files)
 
