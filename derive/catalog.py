@@ -1,4 +1,8 @@
-"""Which functions each shipped model emits, as target-agnostic Functions."""
+"""Which functions each shipped model emits, as target-agnostic Functions.
+
+Symbols made here (tool point, applied torques) are Dummies: a model symbol
+of the same name is a different object, never silently the same input.
+"""
 
 from __future__ import annotations
 
@@ -49,7 +53,7 @@ def kinematics_functions(model: Model, prefix: str, quantities) -> list[Function
             doc = "Kl: product of the local-frame transforms [R, t; 0 1]: pose of the last frame (thesis 3.1.3)."
             out.append(Function(name, model.id, "Kl", doc, q_in, (Output("T", Matrix(kin.Kl(model))),)))
         elif quantity == "Kq":
-            point = tuple(sp.Symbol(n, real=True) for n in ("x", "y", "z"))
+            point = tuple(sp.Dummy(n, real=True) for n in ("x", "y", "z"))
             p, quat = kin.Kq(model, point)
             doc = ("Kq: quaternion chain of thesis 3.1.4: tool point (x, y, z) of the last frame in the base "
                    "frame, and the total rotation quaternion [q0, qx, qy, qz].")
@@ -75,7 +79,7 @@ def kinematics_functions(model: Model, prefix: str, quantities) -> list[Function
             out.append(Function(name, model.id, "jacobian_dot", doc, _inputs(model, "q", "qd"),
                                 (Output("Jdot", Matrix(value)),), tuple(program.needed(list(value)))))
         elif quantity == "ik":
-            xy = tuple(sp.Symbol(n, real=True) for n in ("x", "y"))
+            xy = tuple(sp.Dummy(n, real=True) for n in ("x", "y"))
             for branch in BRANCHES:
                 q, reach = planar_ik(model, *xy, branch)
                 doc = (f"Inverse kinematics ({branch}: theta2 {'>' if branch == 'elbow_down' else '<'} 0) of the "
@@ -115,7 +119,7 @@ def dynamics_functions(model: Model, prefix: str, quantities, motors: bool = Tru
             value, groups, outname = dyn.gravity_vector(model, motors=motors, program=program), ("q",), "g"
             doc = "Gravity torques g(q) = tau(q, 0, 0)."
         elif quantity == "qdd":
-            applied = tuple(sp.Symbol(f"tau{i + 1}", real=True) for i in range(model.dof))
+            applied = tuple(sp.Dummy(f"tau{i + 1}", real=True) for i in range(model.dof))
             value = dyn.forward_dynamics(model, applied, motors=motors, program=program)
             doc = "Forward dynamics qdd = M(q)^-1 (tau - C(q, qd) qd - g(q)), by an L D L^T solve."
             inputs = _inputs(model, "q", "qd")

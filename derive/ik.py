@@ -61,11 +61,12 @@ def planar_ik_motion(model: Model, branch: str):
     """
     from .kinematics import jacobian
 
-    inputs = {name: tuple(sp.Symbol(s, real=True) for s in names) for name, names in MOTION_INPUTS}
+    # Dummies: never the same object as a model symbol of the same name
+    inputs = {name: tuple(sp.Dummy(s, real=True) for s in names) for name, names in MOTION_INPUTS}
     (x, y), xd, xdd = inputs["x"], sp.Matrix(inputs["xd"]), sp.Matrix(inputs["xdd"])
     q_ik, reach = planar_ik(model, x, y, branch)
-    q = [sp.Symbol(f"ik_q{k + 1}", real=True) for k in range(2)]
-    qd = [sp.Symbol(f"ik_qd{k + 1}", real=True) for k in range(2)]
+    q = [sp.Dummy(f"ik_q{k + 1}", real=True) for k in range(2)]
+    qd = [sp.Dummy(f"ik_qd{k + 1}", real=True) for k in range(2)]
     J = jacobian(model)[3:5, :].xreplace(dict(zip(model.q, q)))
     det = sp.trigsimp(J.det())  # L1 L2 sin(theta2)
     adj = J.adjugate()

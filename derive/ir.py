@@ -1,8 +1,8 @@
 """Target-agnostic description of one emitted function.
 
 A :class:`Function` names its inputs (ordered symbol lists, each one flat
-array argument in every target) and its outputs (SymPy matrices, row-major in
-C), and may carry a recorded program (``assignments``: intermediate values the
+array argument in every target; the names of one input's symbols are
+distinct) and its outputs (SymPy matrices, row-major in C), and may carry a recorded program (``assignments``: intermediate values the
 outputs refer to, in dependency order) so that recursions are emitted with
 their structure instead of as closed forms.
 """
@@ -49,6 +49,10 @@ class Function:
     def __post_init__(self):
         if self.quantity not in QUANTITIES:
             raise ValueError(f"{self.name}: unknown quantity {self.quantity!r}")
+        for i in self.inputs:
+            names = [s.name for s in i.symbols]
+            if len(set(names)) != len(names):  # the manifest maps each name of an input to its name in code
+                raise ValueError(f"{self.name}: input {i.name} has two symbols of one name: {names}")
         known = {s for i in self.inputs for s in i.symbols} | {s for s, _ in self.assignments}
         free = set().union(*(o.matrix.free_symbols for o in self.outputs), *(e.free_symbols for e, _ in self.checks))
         free |= set().union(*(e.free_symbols for _, e in self.assignments)) if self.assignments else set()

@@ -287,16 +287,18 @@ def joint_frame_link(link: Link) -> Link:
                                inertia=inertia, frame=Matrix(sp.eye(4)))
 
 
-def symbolic_inertia(model: Model, names: tuple[str, ...] = INERTIAL_NAMES) -> Model:
+def symbolic_inertia(model: Model, names: tuple[str, ...] = INERTIAL_NAMES, symbols=None) -> Model:
     """The same robot with every link's ten inertial parameters as symbols.
 
     The symbols (see :func:`inertial_symbols`: about the joint frame) are appended to the parameters;
     their numeric values, computed from the model's links, join the named
     values, so ``numeric`` of the result is the original robot again.
+    ``symbols``: 10 n symbols to use instead, e.g. Dummies of a derivation
+    that must stay apart from the model's own names whatever they are.
     """
-    syms = inertial_symbols(model, names)
+    syms = inertial_symbols(model, names) if symbols is None else tuple(symbols)
     taken = {s.name for s in model.parameters} | {s.name for s, _ in model.values}
-    clash = sorted(taken & {s.name for s in syms})
+    clash = sorted(taken & {s.name for s in syms}) if symbols is None else []
     if clash:
         raise ValueError(f"model {model.id}: names {clash} are taken; cannot add inertial parameters")
     joints, values = [], []

@@ -1,8 +1,11 @@
 """Passes on a Function: cheap clean-ups, common-subexpression elimination, op counts.
 
 ``lower`` turns a :class:`~derive.ir.Function` into straight-line code:
-numbered temporaries ``t0, t1, …`` and one expression per output entry, all
+temporaries in dependency order and one expression per output entry, all
 built by SymPy's ``cse`` over the recorded program and the outputs together.
+Every symbol made here is an :func:`~derive.names.internal_symbol`, never the
+same object as a user's symbol of the same name; printed names are chosen at
+emission (:mod:`derive.names`).
 Counting follows what the printers emit: ``x**3`` is two multiplications,
 ``x**-1`` one division, ``a - b`` one addition.
 """
@@ -14,6 +17,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from .ir import Function
+from .names import internal_symbol, internal_symbols
 
 TRIG = (sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.atan2)
 
@@ -31,13 +35,13 @@ class Lowered:
 
 
 def lower(fn: Function) -> Lowered:
-    """Straight-line code for ``fn``: temporaries t0, t1, … in dependency order, then outputs."""
+    """Straight-line code for ``fn``: temporaries (internal symbols) in dependency order, then outputs."""
     program = list(fn.assignments)
     exprs = [e for e, _ in fn.checks] + [e for o in fn.outputs for e in o.matrix]
     # The recorded program goes through CSE together with the outputs, so that
     # shared pieces of the recursion and of the outputs become one temporary.
     replacements, reduced = sp.cse([e for _, e in program] + exprs,
-                                   symbols=sp.numbered_symbols("_cse", real=True), order="none")
+                                   symbols=internal_symbols("_cse"), order="none")
     defs = dict(replacements)
     defs.update({s: e for (s, _), e in zip(program, reduced[:len(program)])})
     outputs = reduced[len(program):]
@@ -49,7 +53,7 @@ def lower(fn: Function) -> Lowered:
     outputs = [factored(e) for e in outputs]
     defs.update(factored.defs)
     order = _needed_in_order(defs, outputs)
-    rename = {s: sp.Symbol(f"t{i}", real=True) for i, s in enumerate(order)}
+    rename = {s: internal_symbol(f"t{i}") for i, s in enumerate(order)}
     temporaries = tuple((rename[s], defs[s].xreplace(rename)) for s in order)
     flat = [e.xreplace(rename) for e in outputs]
     checks, flat = tuple(flat[:len(fn.checks)]), flat[len(fn.checks):]
@@ -73,7 +77,7 @@ class _Factoring:
 
     def __init__(self, existing: dict):
         self.defs: dict[sp.Symbol, sp.Expr] = {}
-        self._names = sp.numbered_symbols("_fac", real=True)
+        self._names = internal_symbols("_fac")
         self._memo: dict[sp.Expr, sp.Expr] = {}
         # an inner sum that is already a temporary (or its negative) reuses it
         self._named: dict[sp.Expr, sp.Expr] = {}

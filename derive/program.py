@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import sympy as sp
 
+from .names import INTERNAL_MARK, internal_symbol
+
 
 class Program:
     """Collects ``symbol = expression`` assignments in dependency order."""
@@ -32,7 +34,7 @@ class Program:
         known = self._named.get(expr)
         if known is not None:
             return known
-        s = sp.Symbol(f"{self.prefix}{len(self.assignments)}", real=True)
+        s = internal_symbol(f"{self.prefix}{len(self.assignments)}")  # never a model's symbol
         self.assignments.append((s, expr))
         self._named[expr] = s
         return s
@@ -71,9 +73,22 @@ def lambdify(program: Program, args, expr, modules="numpy"):
     """A numeric function of ``expr`` that evaluates the program's assignments first.
 
     The outputs keep the program's structure (no expansion into closed forms),
-    which is what makes large recursions cheap to evaluate.
+    which is what makes large recursions cheap to evaluate.  The program's
+    names (``x12'``) are no Python identifiers; the generated function sees
+    them as Dummies.
     """
-    return sp.lambdify(args, expr, modules, cse=lambda exprs: (program.needed(exprs), exprs))
+    def assignments(exprs):
+        needed = program.needed(exprs)
+        rename = {s: sp.Dummy(s.name.rstrip(INTERNAL_MARK)) for s, _ in needed}
+        return [(rename[s], e.xreplace(rename)) for s, e in needed], _xreplace(exprs, rename)
+
+    return sp.lambdify(args, expr, modules, cse=assignments)
+
+
+def _xreplace(expr, rename: dict):
+    if isinstance(expr, (list, tuple)):
+        return type(expr)(_xreplace(e, rename) for e in expr)
+    return sp.sympify(expr).xreplace(rename)
 
 
 def _free_symbols(expr) -> set:

@@ -39,19 +39,23 @@ def parameter_symbols(model: Model) -> tuple[sp.Symbol, ...]:
     return inertial_symbols(model, NAMES) + motor_symbols(model)
 
 
-def parametrised(model: Model) -> tuple[Model, tuple[sp.Symbol, ...], dict]:
-    """The model with π as symbols (other named values folded), π, and π's values for this model."""
-    sym = symbolic_inertia(model, NAMES)
-    values = dict(numeric(sym, keep=inertial_symbols(model, NAMES)).values)
+def parametrised(model: Model, symbols=None) -> tuple[Model, tuple[sp.Symbol, ...], dict]:
+    """The model with π as symbols (other named values folded), π, and π's values for this model.
+
+    π are :func:`parameter_symbols` (Khalil's names), or ``symbols`` in their
+    place (as many, in the same order).
+    """
+    pi = parameter_symbols(model) if symbols is None else tuple(symbols)
+    inertial, motors = pi[:len(NAMES) * model.dof], iter(pi[len(NAMES) * model.dof:])
+    sym = symbolic_inertia(model, NAMES, None if symbols is None else inertial)
+    values = dict(numeric(sym, keep=inertial).values)
     joints = []
-    motor = iter(motor_symbols(model))
     for joint in sym.joints:
         if joint.motor is not None:
-            Im, mm = next(motor), next(motor)
+            Im, mm = next(motors), next(motors)
             values[Im], values[mm] = joint.motor.rotor_inertia, joint.motor.mass
             joint = dataclasses.replace(joint, motor=dataclasses.replace(joint.motor, rotor_inertia=Im, mass=mm))
         joints.append(joint)
-    pi = parameter_symbols(model)
     sym = dataclasses.replace(sym, joints=tuple(joints))
     # parameters of the model that are not inertial (lengths, g, gear ratios) stay what they were
     folded = numeric(sym, keep=set(pi) | set(model.parameters))
@@ -60,10 +64,15 @@ def parametrised(model: Model) -> tuple[Model, tuple[sp.Symbol, ...], dict]:
 
 
 def regressor(model: Model, program: Program | None = None) -> tuple[sp.Matrix, tuple[sp.Symbol, ...]]:
-    """(Y, π): Y is n × len(π), τ = Y π, for the model's symbols q, q̇, q̈."""
-    sym, pi, _ = parametrised(model)
+    """(Y, π): Y is n × len(π), τ = Y π, for the model's symbols q, q̇, q̈.
+
+    The derivation stands π by Dummies, so a model parameter that happens to be
+    called ``XX1`` or ``MA2`` stays a parameter of its own; π returned are the names.
+    """
+    pi = parameter_symbols(model)
+    sym, internal, _ = parametrised(model, tuple(sp.Dummy(s.name, real=True) for s in pi))
     columns = []
-    for s in pi:
-        unit = substitute(sym, {p: sp.Integer(int(p == s)) for p in pi})
+    for s in internal:
+        unit = substitute(sym, {p: sp.Integer(int(p == s)) for p in internal})
         columns.append(newton_euler_classical(Chain.of(unit), program=program).tau)
     return sp.Matrix.hstack(*columns), pi

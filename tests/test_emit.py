@@ -18,6 +18,8 @@ import pytest
 import sympy as sp
 
 from derive.catalog import functions
+from derive.names import allocate
+from derive.passes import lower
 from derive.printers.c import CPrinter
 from derive.printers.casadi import CasadiPrinter
 from derive.printers.octave import OctavePrinter
@@ -75,7 +77,11 @@ def test_manifest_lists_every_function_with_the_contract_shape(reference):
         assert (e["branch"] is None) == (fn.quantity != "ik")
         assert set(e) == {"name", "model", "quantity", "branch", "doc", "inputs", "outputs", "ops", "c",
                           "matlab", "casadi"}
-        assert e["inputs"] == [{"name": i.name, "symbols": [s.name for s in i.symbols]} for i in fn.inputs]
+        assert [{k: i[k] for k in ("name", "symbols")} for i in e["inputs"]] == \
+            [{"name": i.name, "symbols": [s.name for s in i.symbols]} for i in fn.inputs]
+        # each input maps its symbols, in order, to the names the code reads them into
+        names = allocate(fn.name, [(i.name, i.symbols) for i in fn.inputs], [o.name for o in fn.outputs])
+        assert [i["code_names"] for i in e["inputs"]] == [names.code_names(i.symbols) for i in fn.inputs]
         assert e["outputs"] == [{"name": o.name, "shape": list(o.shape)} for o in fn.outputs]
         assert set(e["ops"]) == {"mul", "add", "div", "trig", "sqrt", "other"}
         for path in (e["c"]["header"], e["c"]["source"], e["matlab"]["file"], e["casadi"]["module"]):
@@ -206,7 +212,7 @@ def test_printers_print_exact_strings():
     assert c.doprint(sp.Rational(981, 100) * y) == "9.81*q[1]"
     assert c.doprint(sp.sqrt(x) + 2) == "sqrt(q[0]) + 2.0"
     assert c.doprint(sp.sin(x) * sp.cos(y)) == "sin(q[0])*cos(q[1])"
-    o = OctavePrinter({x: "q(1)"})
+    o = OctavePrinter({x: "q(1)", y: "y"})
     assert o.doprint(sp.Rational(1, 2) * x**2) == "0.5*q(1).^2"
     assert o.doprint(sp.atan2(x, y)) == "atan2(q(1), y)"
     k = CasadiPrinter({x: "q[0]"})
@@ -215,10 +221,10 @@ def test_printers_print_exact_strings():
 
 
 def test_c_layout_of_a_small_function_is_exact():
-    """Temporaries, outputs and the signature of a two-line function, character for character."""
+    """Reads into named locals, temporaries, outputs and the signature of a two-line function, character
+    for character."""
     from derive.emit import emit_c
     from derive.ir import Function, Input, Output
-    from derive.passes import lower
 
     a, b = sp.symbols("a b", real=True)
     fn = Function("demo_fk", "demo", "fk", "A demo.", (Input("q", (a,)), Input("p", (b,))),
@@ -227,9 +233,11 @@ def test_c_layout_of_a_small_function_is_exact():
     assert "int demo_fk(const double *q, const double *p, double *y);" in header
     body = source[source.index("{"):]
     assert body == ("{\n"
-                    "    const double t0 = p[0]*cos(q[0])*cos(q[0]);\n"
+                    "    const double a = q[0];\n"
+                    "    const double b = p[0];\n"
+                    "    const double t0 = b*cos(a)*cos(a);\n"
                     "    y[0] = t0;\n"
-                    "    y[1] = t0 + sin(q[0]);\n"
+                    "    y[1] = t0 + sin(a);\n"
                     "    return 0;\n"
                     "}\n")
 

@@ -2,7 +2,8 @@
 
 SymPy's Python printer maps known functions through a module prefix; here
 that prefix is ``casadi`` (``casadi.sin``, ``casadi.sqrt``), and symbols print
-through a symbol map (``q[0]``, ``t12``).
+through a symbol map (``theta1``, ``t12``).  Anything CasADi cannot compute as
+a real double raises :class:`~derive.printers.base.UnprintableError`.
 """
 
 from __future__ import annotations
@@ -10,14 +11,15 @@ from __future__ import annotations
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-from .c import as_doubles
+from .base import NamedPrinter, double_value
 
 _CASADI_FUNCTIONS = {name: f"casadi.{name}" for name in
                      ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "exp", "log",
                       "sinh", "cosh", "tanh", "fabs")}
 
 
-class CasadiPrinter(PythonCodePrinter):
+class CasadiPrinter(NamedPrinter, PythonCodePrinter):
+    target = "CasADi"
     _kf = {**PythonCodePrinter._kf, **_CASADI_FUNCTIONS, "Abs": "casadi.fabs"}
 
     def __init__(self, symbol_map: dict[sp.Symbol, str] | None = None):
@@ -25,15 +27,8 @@ class CasadiPrinter(PythonCodePrinter):
         self.symbol_map = dict(symbol_map or {})
         self.known_functions = {k: v for k, v in self._kf.items()}
 
-    def doprint(self, expr, assign_to=None):
-        return super().doprint(as_doubles(sp.sympify(expr)), assign_to)
-
-    def _print_Symbol(self, expr):
-        name = self.symbol_map.get(expr)
-        return name if name is not None else super()._print_Symbol(expr)
-
     def _print_Float(self, expr):
-        return repr(float(expr))
+        return repr(double_value(expr))
 
     def _print_Pow(self, expr, rational=False):
         if expr.exp == sp.Rational(1, 2):
