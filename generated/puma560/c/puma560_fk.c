@@ -5,28 +5,34 @@
 
 int puma560_fk(const double *q, double *T)
 {
-    const double t0 = sin(q[5]);
-    const double t1 = sin(q[3]);
-    const double t2 = cos(q[0]);
-    const double t3 = sin(q[1]);
-    const double t4 = sin(q[2]);
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double q5 = q[4];
+    const double q6 = q[5];
+    const double t0 = sin(q6);
+    const double t1 = sin(q4);
+    const double t2 = cos(q1);
+    const double t3 = sin(q2);
+    const double t4 = sin(q3);
     const double t5 = t3*t4;
     const double t6 = t2*t5;
-    const double t7 = cos(q[1]);
-    const double t8 = cos(q[2]);
+    const double t7 = cos(q2);
+    const double t8 = cos(q3);
     const double t9 = t2*t7*t8 - t6;
-    const double t10 = cos(q[3]);
-    const double t11 = sin(q[0]);
+    const double t10 = cos(q4);
+    const double t11 = sin(q1);
     const double t12 = t1*t9 + t10*t11;
-    const double t13 = cos(q[5]);
+    const double t13 = cos(q6);
     const double t14 = -t1*t11 + t10*t9;
-    const double t15 = cos(q[4]);
+    const double t15 = cos(q5);
     const double t16 = t4*t7;
     const double t17 = t16*t2;
     const double t18 = t3*t8;
     const double t19 = t18*t2;
     const double t20 = -t17 - t19;
-    const double t21 = sin(q[4]);
+    const double t21 = sin(q5);
     const double t22 = t14*t15 + t20*t21;
     const double t23 = t7*t8;
     const double t24 = t2*t23 - t6;

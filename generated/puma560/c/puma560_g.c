@@ -5,20 +5,25 @@
 
 int puma560_g(const double *q, double *g)
 {
-    const double t0 = sin(q[1]);
-    const double t1 = cos(q[1]);
-    const double t2 = cos(q[2]);
-    const double t3 = sin(q[2]);
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double q5 = q[4];
+    const double q6 = q[5];
+    const double t0 = sin(q2);
+    const double t1 = cos(q2);
+    const double t2 = cos(q3);
+    const double t3 = sin(q3);
     const double t4 = 9.81*t1;
-    const double t5 = cos(q[3]);
-    const double t6 = sin(q[3]);
-    const double t7 = cos(q[4]);
-    const double t8 = sin(q[5]);
-    const double t9 = cos(q[5]);
+    const double t5 = cos(q4);
+    const double t6 = sin(q4);
+    const double t7 = cos(q5);
+    const double t8 = sin(q6);
+    const double t9 = cos(q6);
     const double t10 = 9.81*t0;
     const double t11 = t10*t2 + t3*t4;
     const double t12 = -t11*t6;
-    const double t13 = sin(q[4]);
+    const double t13 = sin(q5);
     const double t14 = -t10*t3 + t2*t4;
     const double t15 = t11*t5;
     const double t16 = t13*t14 + t15*t7;

@@ -5,24 +5,29 @@
 
 int puma560_jacobian(const double *q, double *J)
 {
-    const double t0 = sin(q[0]);
-    const double t1 = cos(q[0]);
-    const double t2 = cos(q[1]);
-    const double t3 = sin(q[2]);
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double q5 = q[4];
+    const double t0 = sin(q1);
+    const double t1 = cos(q1);
+    const double t2 = cos(q2);
+    const double t3 = sin(q3);
     const double t4 = t2*t3;
     const double t5 = t1*t4;
-    const double t6 = cos(q[2]);
-    const double t7 = sin(q[1]);
+    const double t6 = cos(q3);
+    const double t7 = sin(q2);
     const double t8 = t6*t7;
     const double t9 = t1*t8;
     const double t10 = -t5 - t9;
-    const double t11 = cos(q[3]);
-    const double t12 = sin(q[3]);
+    const double t11 = cos(q4);
+    const double t12 = sin(q4);
     const double t13 = t3*t7;
     const double t14 = t1*t13;
     const double t15 = t1*t2*t6 - t14;
-    const double t16 = cos(q[4]);
-    const double t17 = sin(q[4]);
+    const double t16 = cos(q5);
+    const double t17 = sin(q5);
     const double t18 = -t1;
     const double t19 = t0*t4;
     const double t20 = t0*t8;

@@ -5,22 +5,27 @@
 
 int puma560_m(const double *q, double *M)
 {
-    const double t0 = sin(q[1]);
-    const double t1 = cos(q[1]);
-    const double t2 = sin(q[2]);
-    const double t3 = cos(q[2]);
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double q5 = q[4];
+    const double q6 = q[5];
+    const double t0 = sin(q2);
+    const double t1 = cos(q2);
+    const double t2 = sin(q3);
+    const double t3 = cos(q3);
     const double t4 = -t1;
-    const double t5 = cos(q[3]);
-    const double t6 = sin(q[3]);
+    const double t5 = cos(q4);
+    const double t6 = sin(q4);
     const double t7 = t0*t3 + t1*t2;
-    const double t8 = sin(q[4]);
-    const double t9 = cos(q[4]);
+    const double t8 = sin(q5);
+    const double t9 = cos(q5);
     const double t10 = -t0*t2 + t1*t3;
     const double t11 = t5*t7;
     const double t12 = t10*t9 - t11*t8;
     const double t13 = 0.00034*t12;
-    const double t14 = sin(q[5]);
-    const double t15 = cos(q[5]);
+    const double t14 = sin(q6);
+    const double t15 = cos(q6);
     const double t16 = -t6*t7;
     const double t17 = t10*t8 + t11*t9;
     const double t18 = t14*t16 + t15*t17;

@@ -12,20 +12,25 @@ import casadi
 
 def _build():
     q = casadi.SX.sym("q", 6)
-    t0 = casadi.sin(q[1])
-    t1 = casadi.cos(q[1])
-    t2 = casadi.cos(q[2])
-    t3 = casadi.sin(q[2])
+    q2 = q[1]
+    q3 = q[2]
+    q4 = q[3]
+    q5 = q[4]
+    q6 = q[5]
+    t0 = casadi.sin(q2)
+    t1 = casadi.cos(q2)
+    t2 = casadi.cos(q3)
+    t3 = casadi.sin(q3)
     t4 = 9.81*t1
-    t5 = casadi.cos(q[3])
-    t6 = casadi.sin(q[3])
-    t7 = casadi.cos(q[4])
-    t8 = casadi.sin(q[5])
-    t9 = casadi.cos(q[5])
+    t5 = casadi.cos(q4)
+    t6 = casadi.sin(q4)
+    t7 = casadi.cos(q5)
+    t8 = casadi.sin(q6)
+    t9 = casadi.cos(q6)
     t10 = 9.81*t0
     t11 = t10*t2 + t3*t4
     t12 = -t11*t6
-    t13 = casadi.sin(q[4])
+    t13 = casadi.sin(q5)
     t14 = -t10*t3 + t2*t4
     t15 = t11*t5
     t16 = t13*t14 + t15*t7

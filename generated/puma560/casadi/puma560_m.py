@@ -12,22 +12,27 @@ import casadi
 
 def _build():
     q = casadi.SX.sym("q", 6)
-    t0 = casadi.sin(q[1])
-    t1 = casadi.cos(q[1])
-    t2 = casadi.sin(q[2])
-    t3 = casadi.cos(q[2])
+    q2 = q[1]
+    q3 = q[2]
+    q4 = q[3]
+    q5 = q[4]
+    q6 = q[5]
+    t0 = casadi.sin(q2)
+    t1 = casadi.cos(q2)
+    t2 = casadi.sin(q3)
+    t3 = casadi.cos(q3)
     t4 = -t1
-    t5 = casadi.cos(q[3])
-    t6 = casadi.sin(q[3])
+    t5 = casadi.cos(q4)
+    t6 = casadi.sin(q4)
     t7 = t0*t3 + t1*t2
-    t8 = casadi.sin(q[4])
-    t9 = casadi.cos(q[4])
+    t8 = casadi.sin(q5)
+    t9 = casadi.cos(q5)
     t10 = -t0*t2 + t1*t3
     t11 = t5*t7
     t12 = t10*t9 - t11*t8
     t13 = 0.00034*t12
-    t14 = casadi.sin(q[5])
-    t15 = casadi.cos(q[5])
+    t14 = casadi.sin(q6)
+    t15 = casadi.cos(q6)
     t16 = -t6*t7
     t17 = t10*t8 + t11*t9
     t18 = t14*t16 + t15*t17

@@ -5,20 +5,25 @@ function [g] = puma560_g(q)
 %   vectors of their symbols in the order listed, outputs matrices of the shapes listed.
 %   input q[6]: q1, q2, q3, q4, q5, q6
 %   output g[6x1]
-  t0 = sin(q(2));
-  t1 = cos(q(2));
-  t2 = cos(q(3));
-  t3 = sin(q(3));
+  q2 = q(2);
+  q3 = q(3);
+  q4 = q(4);
+  q5 = q(5);
+  q6 = q(6);
+  t0 = sin(q2);
+  t1 = cos(q2);
+  t2 = cos(q3);
+  t3 = sin(q3);
   t4 = 9.81*t1;
-  t5 = cos(q(4));
-  t6 = sin(q(4));
-  t7 = cos(q(5));
-  t8 = sin(q(6));
-  t9 = cos(q(6));
+  t5 = cos(q4);
+  t6 = sin(q4);
+  t7 = cos(q5);
+  t8 = sin(q6);
+  t9 = cos(q6);
   t10 = 9.81*t0;
   t11 = t10.*t2 + t3.*t4;
   t12 = -t11.*t6;
-  t13 = sin(q(5));
+  t13 = sin(q5);
   t14 = -t10.*t3 + t2.*t4;
   t15 = t11.*t5;
   t16 = t13.*t14 + t15.*t7;

@@ -5,22 +5,27 @@ function [M] = puma560_m(q)
 %   vectors of their symbols in the order listed, outputs matrices of the shapes listed.
 %   input q[6]: q1, q2, q3, q4, q5, q6
 %   output M[6x6]
-  t0 = sin(q(2));
-  t1 = cos(q(2));
-  t2 = sin(q(3));
-  t3 = cos(q(3));
+  q2 = q(2);
+  q3 = q(3);
+  q4 = q(4);
+  q5 = q(5);
+  q6 = q(6);
+  t0 = sin(q2);
+  t1 = cos(q2);
+  t2 = sin(q3);
+  t3 = cos(q3);
   t4 = -t1;
-  t5 = cos(q(4));
-  t6 = sin(q(4));
+  t5 = cos(q4);
+  t6 = sin(q4);
   t7 = t0.*t3 + t1.*t2;
-  t8 = sin(q(5));
-  t9 = cos(q(5));
+  t8 = sin(q5);
+  t9 = cos(q5);
   t10 = -t0.*t2 + t1.*t3;
   t11 = t5.*t7;
   t12 = t10.*t9 - t11.*t8;
   t13 = 0.00034*t12;
-  t14 = sin(q(6));
-  t15 = cos(q(6));
+  t14 = sin(q6);
+  t15 = cos(q6);
   t16 = -t6.*t7;
   t17 = t10.*t8 + t11.*t9;
   t18 = t14.*t16 + t15.*t17;

@@ -5,14 +5,17 @@
 
 int siciliano_planar2_c(const double *q, const double *qd, double *C)
 {
-    const double t0 = sin(q[1]);
-    const double t1 = cos(q[1]);
+    const double theta2 = q[1];
+    const double omega1 = qd[0];
+    const double omega2 = qd[1];
+    const double t0 = sin(theta2);
+    const double t1 = cos(theta2);
     const double t2 = 50.0*t1;
-    const double t3 = qd[0]*t0;
+    const double t3 = omega1*t0;
     const double t4 = t2*t3;
-    const double t5 = qd[0]*t1;
+    const double t5 = omega1*t1;
     const double t6 = 50.0*t5;
-    const double t7 = qd[0] + qd[1];
+    const double t7 = omega1 + omega2;
     const double t8 = 25.0*t7;
     const double t9 = t6 + t8;
     const double t10 = -t9;
@@ -20,10 +23,10 @@ int siciliano_planar2_c(const double *q, const double *qd, double *C)
     const double t12 = t0*t9 - t4;
     const double t13 = t11 + t12;
     const double t14 = t2 + 25.0;
-    const double t15 = qd[1]*t1;
+    const double t15 = omega2*t1;
     const double t16 = -t14*t7 + 50.0*t15;
     const double t17 = 50.0*t0;
-    const double t18 = -qd[1]*t0;
+    const double t18 = -omega2*t0;
     const double t19 = t17*t7 + 50.0*t18;
     const double t20 = t0*t16 + t1*t19;
     const double t21 = -t0*t6 + t14*t3 + 25.0*t18;

@@ -5,27 +5,33 @@
 
 int siciliano_planar2_dtau_dq(const double *q, const double *qd, const double *qdd, double *dtau_dq)
 {
-    const double t0 = sin(q[1]);
-    const double t1 = cos(q[1]);
-    const double t2 = 9.81*cos(q[0]);
-    const double t3 = 9.81*sin(q[0]);
+    const double theta1 = q[0];
+    const double theta2 = q[1];
+    const double omega1 = qd[0];
+    const double omega2 = qd[1];
+    const double epsilon1 = qdd[0];
+    const double epsilon2 = qdd[1];
+    const double t0 = sin(theta2);
+    const double t1 = cos(theta2);
+    const double t2 = 9.81*cos(theta1);
+    const double t3 = 9.81*sin(theta1);
     const double t4 = -t3;
     const double t5 = -t0*t2 + t1*t4;
     const double t6 = 25.0*t5;
     const double t7 = 50.0*t1;
     const double t8 = t0*t4 + t1*t2;
     const double t9 = 50.0*t0*t8 + 30.0*t4 + t5*t7 + t6;
-    const double t10 = qdd[0] + t2;
-    const double t11 = qd[0]*qd[0];
+    const double t10 = epsilon1 + t2;
+    const double t11 = omega1*omega1;
     const double t12 = -t11;
     const double t13 = t12 + t3;
     const double t14 = t0*t10 + t1*t13;
-    const double t15 = qd[0] + qd[1];
+    const double t15 = omega1 + omega2;
     const double t16 = -t15*t15;
     const double t17 = 50.0*t14 + 25.0*t16;
     const double t18 = -t0*t13 + t1*t10;
     const double t19 = 50.0*t18;
-    const double t20 = qdd[0] + qdd[1];
+    const double t20 = epsilon1 + epsilon2;
     const double t21 = t19 + 25.0*t20;
     const double t22 = -t0*t21 + t1*t17;
     const double t23 = -t14;

@@ -6,12 +6,15 @@
 int siciliano_planar2_dtau_dqd(const double *q, const double *qd, const double *qdd, double *dtau_dqd)
 {
     (void)qdd;
-    const double t0 = sin(q[1]);
-    const double t1 = 2.0*qd[0];
+    const double theta2 = q[1];
+    const double omega1 = qd[0];
+    const double omega2 = qd[1];
+    const double t0 = sin(theta2);
+    const double t1 = 2.0*omega1;
     const double t2 = t0*t1;
     const double t3 = 25.0*t2;
-    const double t4 = cos(q[1]);
-    const double t5 = qd[0] + qd[1];
+    const double t4 = cos(theta2);
+    const double t5 = omega1 + omega2;
     const double t6 = 50.0*t5;
     const double t7 = -t1*t4;
     const double t8 = -t6 + 50.0*t7;

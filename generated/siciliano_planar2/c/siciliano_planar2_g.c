@@ -5,12 +5,14 @@
 
 int siciliano_planar2_g(const double *q, double *g)
 {
-    const double t0 = sin(q[1]);
+    const double theta1 = q[0];
+    const double theta2 = q[1];
+    const double t0 = sin(theta2);
     const double t1 = 50.0*t0;
-    const double t2 = cos(q[1]);
+    const double t2 = cos(theta2);
     const double t3 = 50.0*t2;
-    const double t4 = 9.81*sin(q[0]);
-    const double t5 = 9.81*cos(q[0]);
+    const double t4 = 9.81*sin(theta1);
+    const double t5 = 9.81*cos(theta1);
     const double t6 = t0*t5 + t2*t4;
     const double t7 = -t0*t4 + t2*t5;
     const double t8 = t1*t6 + t3*t7;

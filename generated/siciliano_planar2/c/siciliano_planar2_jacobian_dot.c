@@ -5,20 +5,24 @@
 
 int siciliano_planar2_jacobian_dot(const double *q, const double *qd, double *Jdot)
 {
-    const double t0 = cos(q[0]);
-    const double t1 = cos(q[1]);
+    const double theta1 = q[0];
+    const double theta2 = q[1];
+    const double omega1 = qd[0];
+    const double omega2 = qd[1];
+    const double t0 = cos(theta1);
+    const double t1 = cos(theta2);
     const double t2 = t0*t1;
-    const double t3 = sin(q[0]);
-    const double t4 = sin(q[1]);
+    const double t3 = sin(theta1);
+    const double t4 = sin(theta2);
     const double t5 = -t2 + t3*t4;
-    const double t6 = qd[1]*t5;
-    const double t7 = qd[0]*(-t0 - t2 + t3*t4) + t6;
-    const double t8 = qd[0]*t5 + t6;
+    const double t6 = omega2*t5;
+    const double t7 = omega1*(-t0 - t2 + t3*t4) + t6;
+    const double t8 = omega1*t5 + t6;
     const double t9 = t0*t4 + t1*t3;
     const double t10 = -t9;
-    const double t11 = qd[1]*t10;
-    const double t12 = qd[0]*(-t3 - t9) + t11;
-    const double t13 = qd[0]*t10 + t11;
+    const double t11 = omega2*t10;
+    const double t12 = omega1*(-t3 - t9) + t11;
+    const double t13 = omega1*t10 + t11;
     Jdot[0] = 0.0;
     Jdot[1] = 0.0;
     Jdot[2] = 0.0;

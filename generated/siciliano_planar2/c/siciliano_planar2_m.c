@@ -5,8 +5,9 @@
 
 int siciliano_planar2_m(const double *q, double *M)
 {
-    const double t0 = cos(q[1]);
-    const double t1 = sin(q[1]);
+    const double theta2 = q[1];
+    const double t0 = cos(theta2);
+    const double t1 = sin(theta2);
     const double t2 = 50.0*t1;
     const double t3 = 50.0*t0 + 25.0;
     const double t4 = t0*t3 + t1*t2;

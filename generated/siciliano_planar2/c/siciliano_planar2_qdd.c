@@ -5,8 +5,14 @@
 
 int siciliano_planar2_qdd(const double *q, const double *qd, const double *tau, double *qdd)
 {
-    const double t0 = sin(q[1]);
-    const double t1 = cos(q[1]);
+    const double theta1 = q[0];
+    const double theta2 = q[1];
+    const double omega1 = qd[0];
+    const double omega2 = qd[1];
+    const double tau1 = tau[0];
+    const double tau2 = tau[1];
+    const double t0 = sin(theta2);
+    const double t1 = cos(theta2);
     const double t2 = 50.0*t0;
     const double t3 = 50.0*t1;
     const double t4 = t3 + 25.0;
@@ -16,23 +22,23 @@ int siciliano_planar2_qdd(const double *q, const double *qd, const double *tau, 
     const double t8 = t5 + t7 + 27.51;
     const double t9 = t8 + 100.0;
     const double t10 = 1.0/(t9);
-    const double t11 = 9.81*sin(q[0]);
-    const double t12 = qd[0]*qd[0];
+    const double t11 = 9.81*sin(theta1);
+    const double t12 = omega1*omega1;
     const double t13 = -t12;
     const double t14 = t11 + t13;
-    const double t15 = 9.81*cos(q[0]);
+    const double t15 = 9.81*cos(theta1);
     const double t16 = t0*t15 + t1*t14;
-    const double t17 = qd[0] + qd[1];
+    const double t17 = omega1 + omega2;
     const double t18 = -t17*t17;
     const double t19 = 50.0*t16 + 25.0*t18;
     const double t20 = -t0*t14 + t1*t15;
     const double t21 = t0*t19 + t20*t3;
     const double t22 = 25.0*t20;
     const double t23 = 30.0*t15 + t21 + t22;
-    const double t24 = -t23 + tau[0];
+    const double t24 = tau1 - t23;
     const double t25 = t10*(t7 + 1.0);
     const double t26 = -t25*t25*t9 + 122.5;
-    const double t27 = -t22 + tau[1];
+    const double t27 = tau2 - t22;
     const double t28 = -t24*t25 + t27;
     const double t29 = t28/t26;
     const double t30 = t10*t24 - t25*t29;

@@ -5,16 +5,22 @@
 
 int siciliano_planar2_regressor(const double *q, const double *qd, const double *qdd, double *Y)
 {
-    const double t0 = 9.81*cos(q[0]);
-    const double t1 = 9.81*sin(q[0]);
-    const double t2 = qdd[0] + qdd[1];
-    const double t3 = sin(q[1]);
-    const double t4 = cos(q[1]);
-    const double t5 = qd[0] + qd[1];
+    const double theta1 = q[0];
+    const double theta2 = q[1];
+    const double omega1 = qd[0];
+    const double omega2 = qd[1];
+    const double epsilon1 = qdd[0];
+    const double epsilon2 = qdd[1];
+    const double t0 = 9.81*cos(theta1);
+    const double t1 = 9.81*sin(theta1);
+    const double t2 = epsilon1 + epsilon2;
+    const double t3 = sin(theta2);
+    const double t4 = cos(theta2);
+    const double t5 = omega1 + omega2;
     const double t6 = -t5*t5;
     const double t7 = t2*t4 + t3*t6;
-    const double t8 = qdd[0] + t0;
-    const double t9 = qd[0]*qd[0];
+    const double t8 = epsilon1 + t0;
+    const double t9 = omega1*omega1;
     const double t10 = -t9;
     const double t11 = t1 + t10;
     const double t12 = -t11*t3 + t4*t8;
@@ -24,13 +30,13 @@ int siciliano_planar2_regressor(const double *q, const double *qd, const double 
     const double t16 = t11*t4 + t3*t8;
     const double t17 = t14 - t15 - t16;
     const double t18 = t12*t4 + t16*t3;
-    const double t19 = qdd[0] + 100.0*qdd[1];
+    const double t19 = epsilon1 + 100.0*epsilon2;
     Y[0] = 0.0;
     Y[1] = 0.0;
     Y[2] = 0.0;
     Y[3] = 0.0;
     Y[4] = 0.0;
-    Y[5] = qdd[0];
+    Y[5] = epsilon1;
     Y[6] = t0;
     Y[7] = -t1;
     Y[8] = 0.0;
@@ -45,7 +51,7 @@ int siciliano_planar2_regressor(const double *q, const double *qd, const double 
     Y[17] = t17;
     Y[18] = 0.0;
     Y[19] = t18;
-    Y[20] = 10000.0*qdd[0];
+    Y[20] = 10000.0*epsilon1;
     Y[21] = 0.0;
     Y[22] = t19;
     Y[23] = t8;

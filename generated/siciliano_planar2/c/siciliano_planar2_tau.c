@@ -5,27 +5,33 @@
 
 int siciliano_planar2_tau(const double *q, const double *qd, const double *qdd, double *tau)
 {
-    const double t0 = sin(q[1]);
-    const double t1 = cos(q[1]);
-    const double t2 = 9.81*cos(q[0]);
-    const double t3 = qdd[0] + t2;
-    const double t4 = 9.81*sin(q[0]);
-    const double t5 = qd[0]*qd[0];
+    const double theta1 = q[0];
+    const double theta2 = q[1];
+    const double omega1 = qd[0];
+    const double omega2 = qd[1];
+    const double epsilon1 = qdd[0];
+    const double epsilon2 = qdd[1];
+    const double t0 = sin(theta2);
+    const double t1 = cos(theta2);
+    const double t2 = 9.81*cos(theta1);
+    const double t3 = epsilon1 + t2;
+    const double t4 = 9.81*sin(theta1);
+    const double t5 = omega1*omega1;
     const double t6 = -t5;
     const double t7 = t4 + t6;
     const double t8 = t0*t3 + t1*t7;
-    const double t9 = qd[0] + qd[1];
+    const double t9 = omega1 + omega2;
     const double t10 = -t9*t9;
     const double t11 = 25.0*t10 + 50.0*t8;
-    const double t12 = qdd[0] + qdd[1];
+    const double t12 = epsilon1 + epsilon2;
     const double t13 = -t0*t7 + t1*t3;
     const double t14 = 25.0*t12 + 50.0*t13;
     const double t15 = t0*t11 + t1*t14;
     const double t16 = 22.5*t12 + 25.0*t13;
-    const double t17 = 0.01*qdd[0] + qdd[1];
+    const double t17 = 0.01*epsilon1 + epsilon2;
     const double t18 = 5.0*t3;
-    const double t19 = 22.5*qdd[0] + t15 + t16 + t17 + t18 + 25.0*t2;
-    tau[0] = 100.0*qdd[0] + t19;
+    const double t19 = 22.5*epsilon1 + t15 + t16 + t17 + t18 + 25.0*t2;
+    tau[0] = 100.0*epsilon1 + t19;
     tau[1] = t16 + 100.0*t17;
     return 0;
 }

@@ -12,12 +12,14 @@ import casadi
 
 def _build():
     q = casadi.SX.sym("q", 2)
-    t0 = casadi.sin(q[1])
+    theta1 = q[0]
+    theta2 = q[1]
+    t0 = casadi.sin(theta2)
     t1 = 50*t0
-    t2 = casadi.cos(q[1])
+    t2 = casadi.cos(theta2)
     t3 = 50*t2
-    t4 = 9.81*casadi.sin(q[0])
-    t5 = 9.81*casadi.cos(q[0])
+    t4 = 9.81*casadi.sin(theta1)
+    t5 = 9.81*casadi.cos(theta1)
     t6 = t0*t5 + t2*t4
     t7 = -t0*t4 + t2*t5
     t8 = t1*t6 + t3*t7

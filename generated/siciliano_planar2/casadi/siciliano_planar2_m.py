@@ -12,8 +12,9 @@ import casadi
 
 def _build():
     q = casadi.SX.sym("q", 2)
-    t0 = casadi.cos(q[1])
-    t1 = casadi.sin(q[1])
+    theta2 = q[1]
+    t0 = casadi.cos(theta2)
+    t1 = casadi.sin(theta2)
     t2 = 50*t1
     t3 = 50*t0 + 25
     t4 = t0*t3 + t1*t2

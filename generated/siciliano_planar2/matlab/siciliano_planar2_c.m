@@ -6,14 +6,17 @@ function [C] = siciliano_planar2_c(q, qd)
 %   input q[2]: theta1, theta2
 %   input qd[2]: omega1, omega2
 %   output C[2x2]
-  t0 = sin(q(2));
-  t1 = cos(q(2));
+  theta2 = q(2);
+  omega1 = qd(1);
+  omega2 = qd(2);
+  t0 = sin(theta2);
+  t1 = cos(theta2);
   t2 = 50*t1;
-  t3 = qd(1).*t0;
+  t3 = omega1.*t0;
   t4 = t2.*t3;
-  t5 = qd(1).*t1;
+  t5 = omega1.*t1;
   t6 = 50*t5;
-  t7 = qd(1) + qd(2);
+  t7 = omega1 + omega2;
   t8 = 25*t7;
   t9 = t6 + t8;
   t10 = -t9;
@@ -21,10 +24,10 @@ function [C] = siciliano_planar2_c(q, qd)
   t12 = t0.*t9 - t4;
   t13 = t11 + t12;
   t14 = t2 + 25;
-  t15 = qd(2).*t1;
+  t15 = omega2.*t1;
   t16 = -t14.*t7 + 50*t15;
   t17 = 50*t0;
-  t18 = -qd(2).*t0;
+  t18 = -omega2.*t0;
   t19 = t17.*t7 + 50*t18;
   t20 = t0.*t16 + t1.*t19;
   t21 = -t0.*t6 + t14.*t3 + 25*t18;

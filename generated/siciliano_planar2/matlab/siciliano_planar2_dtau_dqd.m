@@ -8,12 +8,15 @@ function [dtau_dqd] = siciliano_planar2_dtau_dqd(q, qd, qdd)
 %   input qdd[2]: epsilon1, epsilon2
 %   output dtau_dqd[2x2]
   qdd; %#ok<VUNUS> unused input
-  t0 = sin(q(2));
-  t1 = 2*qd(1);
+  theta2 = q(2);
+  omega1 = qd(1);
+  omega2 = qd(2);
+  t0 = sin(theta2);
+  t1 = 2*omega1;
   t2 = t0.*t1;
   t3 = 25*t2;
-  t4 = cos(q(2));
-  t5 = qd(1) + qd(2);
+  t4 = cos(theta2);
+  t5 = omega1 + omega2;
   t6 = 50*t5;
   t7 = -t1.*t4;
   t8 = -t6 + 50*t7;

@@ -5,12 +5,14 @@ function [g] = siciliano_planar2_g(q)
 %   vectors of their symbols in the order listed, outputs matrices of the shapes listed.
 %   input q[2]: theta1, theta2
 %   output g[2x1]
-  t0 = sin(q(2));
+  theta1 = q(1);
+  theta2 = q(2);
+  t0 = sin(theta2);
   t1 = 50*t0;
-  t2 = cos(q(2));
+  t2 = cos(theta2);
   t3 = 50*t2;
-  t4 = 9.81*sin(q(1));
-  t5 = 9.81*cos(q(1));
+  t4 = 9.81*sin(theta1);
+  t5 = 9.81*cos(theta1);
   t6 = t0.*t5 + t2.*t4;
   t7 = -t0.*t4 + t2.*t5;
   t8 = t1.*t6 + t3.*t7;

@@ -6,20 +6,24 @@ function [Jdot] = siciliano_planar2_jacobian_dot(q, qd)
 %   input q[2]: theta1, theta2
 %   input qd[2]: omega1, omega2
 %   output Jdot[6x2]
-  t0 = cos(q(1));
-  t1 = cos(q(2));
+  theta1 = q(1);
+  theta2 = q(2);
+  omega1 = qd(1);
+  omega2 = qd(2);
+  t0 = cos(theta1);
+  t1 = cos(theta2);
   t2 = t0.*t1;
-  t3 = sin(q(1));
-  t4 = sin(q(2));
+  t3 = sin(theta1);
+  t4 = sin(theta2);
   t5 = -t2 + t3.*t4;
-  t6 = qd(2).*t5;
-  t7 = qd(1).*(-t0 - t2 + t3.*t4) + t6;
-  t8 = qd(1).*t5 + t6;
+  t6 = omega2.*t5;
+  t7 = omega1.*(-t0 - t2 + t3.*t4) + t6;
+  t8 = omega1.*t5 + t6;
   t9 = t0.*t4 + t1.*t3;
   t10 = -t9;
-  t11 = qd(2).*t10;
-  t12 = qd(1).*(-t3 - t9) + t11;
-  t13 = qd(1).*t10 + t11;
+  t11 = omega2.*t10;
+  t12 = omega1.*(-t3 - t9) + t11;
+  t13 = omega1.*t10 + t11;
   Jdot = zeros(6, 2);
   Jdot(4, 1) = t7;
   Jdot(4, 2) = t8;

@@ -5,8 +5,9 @@ function [M] = siciliano_planar2_m(q)
 %   vectors of their symbols in the order listed, outputs matrices of the shapes listed.
 %   input q[2]: theta1, theta2
 %   output M[2x2]
-  t0 = cos(q(2));
-  t1 = sin(q(2));
+  theta2 = q(2);
+  t0 = cos(theta2);
+  t1 = sin(theta2);
   t2 = 50*t1;
   t3 = 50*t0 + 25;
   t4 = t0.*t3 + t1.*t2;

@@ -7,27 +7,33 @@ function [tau] = siciliano_planar2_tau(q, qd, qdd)
 %   input qd[2]: omega1, omega2
 %   input qdd[2]: epsilon1, epsilon2
 %   output tau[2x1]
-  t0 = sin(q(2));
-  t1 = cos(q(2));
-  t2 = 9.81*cos(q(1));
-  t3 = qdd(1) + t2;
-  t4 = 9.81*sin(q(1));
-  t5 = qd(1).^2;
+  theta1 = q(1);
+  theta2 = q(2);
+  omega1 = qd(1);
+  omega2 = qd(2);
+  epsilon1 = qdd(1);
+  epsilon2 = qdd(2);
+  t0 = sin(theta2);
+  t1 = cos(theta2);
+  t2 = 9.81*cos(theta1);
+  t3 = epsilon1 + t2;
+  t4 = 9.81*sin(theta1);
+  t5 = omega1.^2;
   t6 = -t5;
   t7 = t4 + t6;
   t8 = t0.*t3 + t1.*t7;
-  t9 = qd(1) + qd(2);
+  t9 = omega1 + omega2;
   t10 = -t9.^2;
   t11 = 25*t10 + 50*t8;
-  t12 = qdd(1) + qdd(2);
+  t12 = epsilon1 + epsilon2;
   t13 = -t0.*t7 + t1.*t3;
   t14 = 25*t12 + 50*t13;
   t15 = t0.*t11 + t1.*t14;
   t16 = 22.5*t12 + 25*t13;
-  t17 = 0.01*qdd(1) + qdd(2);
+  t17 = 0.01*epsilon1 + epsilon2;
   t18 = 5*t3;
-  t19 = 22.5*qdd(1) + t15 + t16 + t17 + t18 + 25*t2;
+  t19 = 22.5*epsilon1 + t15 + t16 + t17 + t18 + 25*t2;
   tau = zeros(2, 1);
-  tau(1, 1) = 100*qdd(1) + t19;
+  tau(1, 1) = 100*epsilon1 + t19;
   tau(2, 1) = t16 + 100*t17;
 end

@@ -5,25 +5,33 @@
 
 int thesis_planar2_base_regressor(const double *q, const double *qd, const double *qdd, const double *p, double *Yb)
 {
-    const double t0 = p[7]*cos(q[0]);
-    const double t1 = p[7]*sin(q[0]);
-    const double t2 = qdd[0] + qdd[1];
-    const double t3 = cos(q[1]);
-    const double t4 = sin(q[1]);
-    const double t5 = qd[0] + qd[1];
+    const double theta1 = q[0];
+    const double theta2 = q[1];
+    const double omega1 = qd[0];
+    const double omega2 = qd[1];
+    const double epsilon1 = qdd[0];
+    const double epsilon2 = qdd[1];
+    const double L1 = p[4];
+    const double g = p[7];
+    const double t0 = g*cos(theta1);
+    const double t1 = g*sin(theta1);
+    const double t2 = epsilon1 + epsilon2;
+    const double t3 = cos(theta2);
+    const double t4 = sin(theta2);
+    const double t5 = omega1 + omega2;
     const double t6 = -t5*t5;
     const double t7 = t2*t3 + t4*t6;
-    const double t8 = -qd[0]*qd[0];
-    const double t9 = p[4]*t8 + t1;
-    const double t10 = p[4]*qdd[0] + t0;
+    const double t8 = -omega1*omega1;
+    const double t9 = L1*t8 + t1;
+    const double t10 = L1*epsilon1 + t0;
     const double t11 = t10*t3 - t4*t9;
-    const double t12 = p[4]*t7 + t11;
+    const double t12 = L1*t7 + t11;
     const double t13 = t2*t4 - t3*t6;
     const double t14 = -t13;
     const double t15 = t10*t4 + t3*t9;
     const double t16 = -t15;
-    const double t17 = p[4]*t14 + t16;
-    Yb[0] = qdd[0];
+    const double t17 = L1*t14 + t16;
+    Yb[0] = epsilon1;
     Yb[1] = t0;
     Yb[2] = -t1;
     Yb[3] = t2;

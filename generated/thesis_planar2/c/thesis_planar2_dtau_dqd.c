@@ -6,19 +6,25 @@
 int thesis_planar2_dtau_dqd(const double *q, const double *qd, const double *qdd, const double *p, double *dtau_dqd)
 {
     (void)qdd;
-    const double t0 = sin(q[1]);
-    const double t1 = p[4]*t0;
-    const double t2 = 2.0*qd[0];
+    const double theta2 = q[1];
+    const double omega1 = qd[0];
+    const double omega2 = qd[1];
+    const double m2 = p[1];
+    const double a2 = p[3];
+    const double L1 = p[4];
+    const double t0 = sin(theta2);
+    const double t1 = L1*t0;
+    const double t2 = 2.0*omega1;
     const double t3 = t1*t2;
-    const double t4 = p[1]*t3;
-    const double t5 = cos(q[1]);
-    const double t6 = p[4]*t5;
-    const double t7 = p[3]*t4;
-    const double t8 = p[3]*p[1];
-    const double t9 = qd[0] + qd[1];
+    const double t4 = m2*t3;
+    const double t5 = cos(theta2);
+    const double t6 = L1*t5;
+    const double t7 = a2*t4;
+    const double t8 = a2*m2;
+    const double t9 = omega1 + omega2;
     const double t10 = 2.0*t8*t9;
     const double t11 = -t2*t6;
-    const double t12 = p[1]*t11 - t10;
+    const double t12 = m2*t11 - t10;
     const double t13 = t1*t12 + t4*t6 + t7;
     const double t14 = -t10;
     const double t15 = t1*t14;

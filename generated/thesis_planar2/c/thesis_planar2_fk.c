@@ -5,20 +5,24 @@
 
 int thesis_planar2_fk(const double *q, const double *p, double *T)
 {
-    const double t0 = sin(q[0]);
-    const double t1 = sin(q[1]);
-    const double t2 = cos(q[0]);
-    const double t3 = cos(q[1]);
+    const double theta1 = q[0];
+    const double theta2 = q[1];
+    const double L1 = p[4];
+    const double L2 = p[8];
+    const double t0 = sin(theta1);
+    const double t1 = sin(theta2);
+    const double t2 = cos(theta1);
+    const double t3 = cos(theta2);
     const double t4 = -t0*t1 + t2*t3;
     const double t5 = t0*t3 + t1*t2;
     T[0] = t4;
     T[1] = -t5;
     T[2] = 0.0;
-    T[3] = p[4]*t2 + p[8]*t4;
+    T[3] = L1*t2 + L2*t4;
     T[4] = t5;
     T[5] = t4;
     T[6] = 0.0;
-    T[7] = p[4]*t0 + p[8]*t5;
+    T[7] = L1*t0 + L2*t5;
     T[8] = 0.0;
     T[9] = 0.0;
     T[10] = 1.0;

@@ -5,18 +5,26 @@
 
 int thesis_planar2_g(const double *q, const double *p, double *g)
 {
-    const double t0 = cos(q[1]);
-    const double t1 = sin(q[1]);
-    const double t2 = p[7]*sin(q[0]);
-    const double t3 = p[7]*cos(q[0]);
+    const double theta1 = q[0];
+    const double theta2 = q[1];
+    const double m1 = p[0];
+    const double m2 = p[1];
+    const double a1 = p[2];
+    const double a2 = p[3];
+    const double L1 = p[4];
+    const double g_ = p[7];
+    const double t0 = cos(theta2);
+    const double t1 = sin(theta2);
+    const double t2 = g_*sin(theta1);
+    const double t3 = g_*cos(theta1);
     const double t4 = t0*t3 - t1*t2;
-    const double t5 = p[1]*t4;
+    const double t5 = m2*t4;
     const double t6 = t0*t2 + t1*t3;
-    const double t7 = p[1]*t6;
+    const double t7 = m2*t6;
     const double t8 = t0*t5 + t1*t7;
-    const double t9 = p[0]*t3;
-    const double t10 = p[3]*t5;
-    const double t11 = p[4]*t8 + p[2]*t9 + t10;
+    const double t9 = m1*t3;
+    const double t10 = a2*t5;
+    const double t11 = L1*t8 + a1*t9 + t10;
     g[0] = t11;
     g[1] = t10;
     return 0;

@@ -7,7 +7,7 @@
  * row-major array of its shape. Returns 0, or non-zero when the result does
  * not exist. No globals, no static state: reentrant. Links with -lm only.
  * input q[2]: theta1, theta2
- * input p[9]: m1, m2, a1, a2, L1, Izz1, Izz2, g, L2
+ * input p[9]: m1, m2, a1, a2, L1, Izz1, Izz2, g (in code: g_), L2
  * output g[2x1]
  */
 #ifndef DERIVE_THESIS_PLANAR2_G_H

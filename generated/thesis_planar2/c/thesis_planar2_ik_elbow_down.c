@@ -5,14 +5,18 @@
 
 int thesis_planar2_ik_elbow_down(const double *x, const double *p, double *q)
 {
-    const double t0 = p[4]*p[4];
-    const double t1 = p[8]*p[8];
-    const double t2 = -t0 - t1 + x[0]*x[0] + x[1]*x[1];
+    const double x_ = x[0];
+    const double y = x[1];
+    const double L1 = p[4];
+    const double L2 = p[8];
+    const double t0 = L1*L1;
+    const double t1 = L2*L2;
+    const double t2 = x_*x_ + y*y - t0 - t1;
     const double t3 = 1.0 - 0.25*t2*t2/(t0*t1);
-    const double t4 = 0.5*t2/p[4];
+    const double t4 = 0.5*t2/L1;
     const double t5 = sqrt(t3);
     if (!(t3 >= 0.0)) return 1; /* point out of reach */
-    q[0] = atan2(x[1], x[0]) - atan2(p[8]*t5, p[4] + t4);
-    q[1] = atan2(t5, t4/p[8]);
+    q[0] = atan2(y, x_) - atan2(L2*t5, L1 + t4);
+    q[1] = atan2(t5, t4/L2);
     return 0;
 }

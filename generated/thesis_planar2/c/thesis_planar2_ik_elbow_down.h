@@ -6,7 +6,7 @@
  * each input is a flat array of its symbols in the order listed, each output a
  * row-major array of its shape. Returns 0, or non-zero when the result does
  * not exist. No globals, no static state: reentrant. Links with -lm only.
- * input x[2]: x, y
+ * input x[2]: x (in code: x_), y
  * input p[9]: m1, m2, a1, a2, L1, Izz1, Izz2, g, L2
  * output q[2x1]
  */

@@ -6,9 +6,9 @@
  * each input is a flat array of its symbols in the order listed, each output a
  * row-major array of its shape. Returns 0, or non-zero when the result does
  * not exist. No globals, no static state: reentrant. Links with -lm only.
- * input x[2]: x, y
- * input xd[2]: xd, yd
- * input xdd[2]: xdd, ydd
+ * input x[2]: x (in code: x_), y
+ * input xd[2]: xd (in code: xd_), yd
+ * input xdd[2]: xdd (in code: xdd_), ydd
  * input p[9]: m1, m2, a1, a2, L1, Izz1, Izz2, g, L2
  * output q[2x1]
  * output qd[2x1]

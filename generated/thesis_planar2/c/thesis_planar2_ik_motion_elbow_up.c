@@ -5,36 +5,44 @@
 
 int thesis_planar2_ik_motion_elbow_up(const double *x, const double *xd, const double *xdd, const double *p, double *q, double *qd, double *qdd)
 {
-    const double t0 = p[4]*p[4];
-    const double t1 = p[8]*p[8];
-    const double t2 = -t0 - t1 + x[0]*x[0] + x[1]*x[1];
+    const double x_ = x[0];
+    const double y = x[1];
+    const double xd_ = xd[0];
+    const double yd = xd[1];
+    const double xdd_ = xdd[0];
+    const double ydd = xdd[1];
+    const double L1 = p[4];
+    const double L2 = p[8];
+    const double t0 = L1*L1;
+    const double t1 = L2*L2;
+    const double t2 = x_*x_ + y*y - t0 - t1;
     const double t3 = -0.25*t2*t2/(t0*t1);
     const double t4 = t3 + 1.0;
     const double t5 = sqrt(t4);
-    const double t6 = 1.0/(p[4]);
+    const double t6 = 1.0/(L1);
     const double t7 = 0.5*t2*t6;
-    const double t8 = atan2(x[1], x[0]) - atan2(-p[8]*t5, p[4] + t7);
-    const double t9 = 1.0/(p[8]);
+    const double t8 = atan2(y, x_) - atan2(-L2*t5, L1 + t7);
+    const double t9 = 1.0/(L2);
     const double t10 = atan2(-t5, t7*t9);
     const double t11 = sin(t10);
     const double t12 = cos(t8);
     const double t13 = cos(t10);
     const double t14 = sin(t8);
     const double t15 = t11*t14 - t12*t13;
-    const double t16 = -p[8]*t15;
+    const double t16 = -L2*t15;
     const double t17 = -t11*t12 - t13*t14;
-    const double t18 = p[8]*t17;
+    const double t18 = L2*t17;
     const double t19 = t6*t9/t11;
-    const double t20 = t19*(t16*xd[0] - t18*xd[1]);
-    const double t21 = p[4]*t12;
-    const double t22 = -t16 - t21;
-    const double t23 = -p[4]*t14 + p[8]*t17;
-    const double t24 = t19*(t22*xd[0] + t23*xd[1]);
+    const double t20 = t19*(xd_*t16 - yd*t18);
+    const double t21 = -L1*t14 + L2*t17;
+    const double t22 = L1*t12;
+    const double t23 = -t16 - t22;
+    const double t24 = t19*(xd_*t23 + yd*t21);
     const double t25 = t18*t24;
-    const double t26 = -t20*(t20*t23 + t25) - t24*(t18*t20 + t25) + xdd[1];
-    const double t27 = p[8]*t15;
+    const double t26 = ydd - t20*(t20*t21 + t25) - t24*(t18*t20 + t25);
+    const double t27 = L2*t15;
     const double t28 = t24*t27;
-    const double t29 = -t20*(t20*(p[8]*t15 - t21) + t28) - t24*(t20*t27 + t28) + xdd[0];
+    const double t29 = xdd_ - t20*(t20*(L2*t15 - t22) + t28) - t24*(t20*t27 + t28);
     if (!(t4 >= 0.0)) return 1; /* point out of reach */
     if (!(t3 + 0.999999999999 >= 0.0)) return 2; /* singular configuration (sin(theta2) near 0) */
     q[0] = t8;
@@ -42,6 +50,6 @@ int thesis_planar2_ik_motion_elbow_up(const double *x, const double *xd, const d
     qd[0] = t20;
     qd[1] = t24;
     qdd[0] = t19*(t16*t29 - t18*t26);
-    qdd[1] = t19*(t22*t29 + t23*t26);
+    qdd[1] = t19*(t21*t26 + t23*t29);
     return 0;
 }

@@ -5,21 +5,25 @@
 
 int thesis_planar2_jacobian(const double *q, const double *p, double *J)
 {
-    const double t0 = sin(q[0]);
-    const double t1 = cos(q[0]);
-    const double t2 = sin(q[1]);
-    const double t3 = cos(q[1]);
+    const double theta1 = q[0];
+    const double theta2 = q[1];
+    const double L1 = p[4];
+    const double L2 = p[8];
+    const double t0 = sin(theta1);
+    const double t1 = cos(theta1);
+    const double t2 = sin(theta2);
+    const double t3 = cos(theta2);
     const double t4 = -t0*t3 - t1*t2;
-    const double t5 = p[8]*(-t0*t2 + t1*t3);
+    const double t5 = L2*(-t0*t2 + t1*t3);
     J[0] = 0.0;
     J[1] = 0.0;
     J[2] = 0.0;
     J[3] = 0.0;
     J[4] = 1.0;
     J[5] = 1.0;
-    J[6] = -p[4]*t0 + p[8]*t4;
-    J[7] = p[8]*t4;
-    J[8] = p[4]*t1 + t5;
+    J[6] = -L1*t0 + L2*t4;
+    J[7] = L2*t4;
+    J[8] = L1*t1 + t5;
     J[9] = t5;
     J[10] = 0.0;
     J[11] = 0.0;

@@ -5,17 +5,25 @@
 
 int thesis_planar2_m(const double *q, const double *p, double *M)
 {
-    const double t0 = sin(q[1]);
-    const double t1 = cos(q[1]);
-    const double t2 = p[4]*t0;
-    const double t3 = p[1]*t2;
-    const double t4 = p[4]*t1;
-    const double t5 = p[3]*p[1];
-    const double t6 = p[1]*t4 + t5;
+    const double theta2 = q[1];
+    const double m1 = p[0];
+    const double m2 = p[1];
+    const double a1 = p[2];
+    const double a2 = p[3];
+    const double L1 = p[4];
+    const double Izz1 = p[5];
+    const double Izz2 = p[6];
+    const double t0 = sin(theta2);
+    const double t1 = cos(theta2);
+    const double t2 = L1*t0;
+    const double t3 = m2*t2;
+    const double t4 = L1*t1;
+    const double t5 = a2*m2;
+    const double t6 = m2*t4 + t5;
     const double t7 = t0*t3 + t1*t6;
-    const double t8 = p[6] + p[3]*p[3]*p[1];
+    const double t8 = Izz2 + a2*a2*m2;
     const double t9 = t4*t5 + t8;
-    const double t10 = p[5] + p[4]*t7 + p[2]*p[2]*p[0] + t9;
+    const double t10 = Izz1 + L1*t7 + a1*a1*m1 + t9;
     M[0] = t10;
     M[1] = t9;
     M[2] = t9;

@@ -14,19 +14,23 @@ import casadi
 def _build():
     q = casadi.SX.sym("q", 2)
     p = casadi.SX.sym("p", 9)
-    t0 = casadi.sin(q[0])
-    t1 = casadi.sin(q[1])
-    t2 = casadi.cos(q[0])
-    t3 = casadi.cos(q[1])
+    theta1 = q[0]
+    theta2 = q[1]
+    L1 = p[4]
+    L2 = p[8]
+    t0 = casadi.sin(theta1)
+    t1 = casadi.sin(theta2)
+    t2 = casadi.cos(theta1)
+    t3 = casadi.cos(theta2)
     t4 = -t0*t1 + t2*t3
     t5 = t0*t3 + t1*t2
     T = casadi.SX.zeros(4, 4)
     T[0, 0] = t4
     T[0, 1] = -t5
-    T[0, 3] = p[4]*t2 + p[8]*t4
+    T[0, 3] = L1*t2 + L2*t4
     T[1, 0] = t5
     T[1, 1] = t4
-    T[1, 3] = p[4]*t0 + p[8]*t5
+    T[1, 3] = L1*t0 + L2*t5
     T[2, 2] = 1
     T[3, 3] = 1
     return casadi.Function("thesis_planar2_fk", [q, p], [casadi.densify(T)], ["q", "p"], ["T"])

@@ -14,18 +14,22 @@ import casadi
 def _build():
     q = casadi.SX.sym("q", 2)
     p = casadi.SX.sym("p", 9)
-    t0 = casadi.sin(q[0])
-    t1 = casadi.cos(q[0])
-    t2 = casadi.sin(q[1])
-    t3 = casadi.cos(q[1])
+    theta1 = q[0]
+    theta2 = q[1]
+    L1 = p[4]
+    L2 = p[8]
+    t0 = casadi.sin(theta1)
+    t1 = casadi.cos(theta1)
+    t2 = casadi.sin(theta2)
+    t3 = casadi.cos(theta2)
     t4 = -t0*t3 - t1*t2
-    t5 = p[8]*(-t0*t2 + t1*t3)
+    t5 = L2*(-t0*t2 + t1*t3)
     J = casadi.SX.zeros(6, 2)
     J[2, 0] = 1
     J[2, 1] = 1
-    J[3, 0] = -p[4]*t0 + p[8]*t4
-    J[3, 1] = p[8]*t4
-    J[4, 0] = p[4]*t1 + t5
+    J[3, 0] = -L1*t0 + L2*t4
+    J[3, 1] = L2*t4
+    J[4, 0] = L1*t1 + t5
     J[4, 1] = t5
     return casadi.Function("thesis_planar2_jacobian", [q, p], [casadi.densify(J)], ["q", "p"], ["J"])
 

@@ -9,19 +9,25 @@ function [dtau_dqd] = thesis_planar2_dtau_dqd(q, qd, qdd, p)
 %   input p[9]: m1, m2, a1, a2, L1, Izz1, Izz2, g, L2
 %   output dtau_dqd[2x2]
   qdd; %#ok<VUNUS> unused input
-  t0 = sin(q(2));
-  t1 = p(5).*t0;
-  t2 = 2*qd(1);
+  theta2 = q(2);
+  omega1 = qd(1);
+  omega2 = qd(2);
+  m2 = p(2);
+  a2 = p(4);
+  L1 = p(5);
+  t0 = sin(theta2);
+  t1 = L1.*t0;
+  t2 = 2*omega1;
   t3 = t1.*t2;
-  t4 = p(2).*t3;
-  t5 = cos(q(2));
-  t6 = p(5).*t5;
-  t7 = p(4).*t4;
-  t8 = p(4).*p(2);
-  t9 = qd(1) + qd(2);
+  t4 = m2.*t3;
+  t5 = cos(theta2);
+  t6 = L1.*t5;
+  t7 = a2.*t4;
+  t8 = a2.*m2;
+  t9 = omega1 + omega2;
   t10 = 2*t8.*t9;
   t11 = -t2.*t6;
-  t12 = p(2).*t11 - t10;
+  t12 = m2.*t11 - t10;
   t13 = t1.*t12 + t4.*t6 + t7;
   t14 = -t10;
   t15 = t1.*t14;

@@ -6,19 +6,23 @@ function [T] = thesis_planar2_fk(q, p)
 %   input q[2]: theta1, theta2
 %   input p[9]: m1, m2, a1, a2, L1, Izz1, Izz2, g, L2
 %   output T[4x4]
-  t0 = sin(q(1));
-  t1 = sin(q(2));
-  t2 = cos(q(1));
-  t3 = cos(q(2));
+  theta1 = q(1);
+  theta2 = q(2);
+  L1 = p(5);
+  L2 = p(9);
+  t0 = sin(theta1);
+  t1 = sin(theta2);
+  t2 = cos(theta1);
+  t3 = cos(theta2);
   t4 = -t0.*t1 + t2.*t3;
   t5 = t0.*t3 + t1.*t2;
   T = zeros(4, 4);
   T(1, 1) = t4;
   T(1, 2) = -t5;
-  T(1, 4) = p(5).*t2 + p(9).*t4;
+  T(1, 4) = L1.*t2 + L2.*t4;
   T(2, 1) = t5;
   T(2, 2) = t4;
-  T(2, 4) = p(5).*t0 + p(9).*t5;
+  T(2, 4) = L1.*t0 + L2.*t5;
   T(3, 3) = 1;
   T(4, 4) = 1;
 end

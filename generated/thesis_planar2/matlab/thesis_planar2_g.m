@@ -4,20 +4,28 @@ function [g] = thesis_planar2_g(q, p)
 %   Calling convention: [g] = thesis_planar2_g(q, p); inputs are column
 %   vectors of their symbols in the order listed, outputs matrices of the shapes listed.
 %   input q[2]: theta1, theta2
-%   input p[9]: m1, m2, a1, a2, L1, Izz1, Izz2, g, L2
+%   input p[9]: m1, m2, a1, a2, L1, Izz1, Izz2, g (in code: g_), L2
 %   output g[2x1]
-  t0 = cos(q(2));
-  t1 = sin(q(2));
-  t2 = p(8).*sin(q(1));
-  t3 = p(8).*cos(q(1));
+  theta1 = q(1);
+  theta2 = q(2);
+  m1 = p(1);
+  m2 = p(2);
+  a1 = p(3);
+  a2 = p(4);
+  L1 = p(5);
+  g_ = p(8);
+  t0 = cos(theta2);
+  t1 = sin(theta2);
+  t2 = g_.*sin(theta1);
+  t3 = g_.*cos(theta1);
   t4 = t0.*t3 - t1.*t2;
-  t5 = p(2).*t4;
+  t5 = m2.*t4;
   t6 = t0.*t2 + t1.*t3;
-  t7 = p(2).*t6;
+  t7 = m2.*t6;
   t8 = t0.*t5 + t1.*t7;
-  t9 = p(1).*t3;
-  t10 = p(4).*t5;
-  t11 = p(5).*t8 + p(3).*t9 + t10;
+  t9 = m1.*t3;
+  t10 = a2.*t5;
+  t11 = L1.*t8 + a1.*t9 + t10;
   g = zeros(2, 1);
   g(1, 1) = t11;
   g(2, 1) = t10;

@@ -6,17 +6,21 @@ function [J] = thesis_planar2_jacobian(q, p)
 %   input q[2]: theta1, theta2
 %   input p[9]: m1, m2, a1, a2, L1, Izz1, Izz2, g, L2
 %   output J[6x2]
-  t0 = sin(q(1));
-  t1 = cos(q(1));
-  t2 = sin(q(2));
-  t3 = cos(q(2));
+  theta1 = q(1);
+  theta2 = q(2);
+  L1 = p(5);
+  L2 = p(9);
+  t0 = sin(theta1);
+  t1 = cos(theta1);
+  t2 = sin(theta2);
+  t3 = cos(theta2);
   t4 = -t0.*t3 - t1.*t2;
-  t5 = p(9).*(-t0.*t2 + t1.*t3);
+  t5 = L2.*(-t0.*t2 + t1.*t3);
   J = zeros(6, 2);
   J(3, 1) = 1;
   J(3, 2) = 1;
-  J(4, 1) = -p(5).*t0 + p(9).*t4;
-  J(4, 2) = p(9).*t4;
-  J(5, 1) = p(5).*t1 + t5;
+  J(4, 1) = -L1.*t0 + L2.*t4;
+  J(4, 2) = L2.*t4;
+  J(5, 1) = L1.*t1 + t5;
   J(5, 2) = t5;
 end

@@ -6,17 +6,25 @@ function [M] = thesis_planar2_m(q, p)
 %   input q[2]: theta1, theta2
 %   input p[9]: m1, m2, a1, a2, L1, Izz1, Izz2, g, L2
 %   output M[2x2]
-  t0 = sin(q(2));
-  t1 = cos(q(2));
-  t2 = p(5).*t0;
-  t3 = p(2).*t2;
-  t4 = p(5).*t1;
-  t5 = p(4).*p(2);
-  t6 = p(2).*t4 + t5;
+  theta2 = q(2);
+  m1 = p(1);
+  m2 = p(2);
+  a1 = p(3);
+  a2 = p(4);
+  L1 = p(5);
+  Izz1 = p(6);
+  Izz2 = p(7);
+  t0 = sin(theta2);
+  t1 = cos(theta2);
+  t2 = L1.*t0;
+  t3 = m2.*t2;
+  t4 = L1.*t1;
+  t5 = a2.*m2;
+  t6 = m2.*t4 + t5;
   t7 = t0.*t3 + t1.*t6;
-  t8 = p(7) + p(4).^2.*p(2);
+  t8 = Izz2 + a2.^2.*m2;
   t9 = t4.*t5 + t8;
-  t10 = p(6) + p(5).*t7 + p(3).^2.*p(1) + t9;
+  t10 = Izz1 + L1.*t7 + a1.^2.*m1 + t9;
   M = zeros(2, 2);
   M(1, 1) = t10;
   M(1, 2) = t9;

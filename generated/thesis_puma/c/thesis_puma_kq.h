@@ -8,7 +8,7 @@
  * not exist. No globals, no static state: reentrant. Links with -lm only.
  * input q[6]: theta1, theta2, theta3, theta4, theta5, theta6
  * input p[4]: D3, d3, L2, D4
- * input x[3]: x, y, z
+ * input x[3]: x (in code: x_), y, z
  * output point[3x1]
  * output quaternion[4x1]
  */

@@ -5,7 +5,7 @@ Calling convention: ``thesis_puma_kq(q, p, x) -> (point, quaternion)``, a casadi
 vector inputs of their symbols in the order listed and dense outputs of the shapes listed.
 input q[6]: theta1, theta2, theta3, theta4, theta5, theta6
 input p[4]: D3, d3, L2, D4
-input x[3]: x, y, z
+input x[3]: x (in code: x_), y, z
 output point[3x1]
 output quaternion[4x1]
 """
@@ -17,24 +17,37 @@ def _build():
     q = casadi.SX.sym("q", 6)
     p = casadi.SX.sym("p", 4)
     x = casadi.SX.sym("x", 3)
-    t0 = 0.5*q[1]
+    theta1 = q[0]
+    theta2 = q[1]
+    theta3 = q[2]
+    theta4 = q[3]
+    theta5 = q[4]
+    theta6 = q[5]
+    D3 = p[0]
+    d3 = p[1]
+    L2 = p[2]
+    D4 = p[3]
+    x_ = x[0]
+    y = x[1]
+    z = x[2]
+    t0 = 0.5*theta2
     t1 = casadi.sin(t0)
     t2 = casadi.cos(t0)
-    t3 = 0.5*q[2]
+    t3 = 0.5*theta3
     t4 = casadi.sin(t3)
     t5 = casadi.cos(t3)
-    t6 = 0.5*q[3]
+    t6 = 0.5*theta4
     t7 = casadi.cos(t6)
     t8 = casadi.sin(t6)
-    t9 = 0.5*q[4]
+    t9 = 0.5*theta5
     t10 = casadi.cos(t9)
-    t11 = 0.5*q[5]
+    t11 = 0.5*theta6
     t12 = casadi.sin(t11)
     t13 = casadi.cos(t11)
     t14 = t12**2 + t13**2
-    t15 = t14*x[2]
-    t16 = t12*x[0] + t13*x[1]
-    t17 = -t12*x[1] + t13*x[0]
+    t15 = z*t14
+    t16 = x_*t12 + y*t13
+    t17 = x_*t13 - y*t12
     t18 = t12*t17 + t13*t16
     t19 = casadi.sin(t9)
     t20 = t10*t18 - t15*t19
@@ -48,21 +61,21 @@ def _build():
     t28 = t26*t8 + t27*t7
     t29 = t10*t21 + t19*t20
     t30 = t7**2 + t8**2
-    t31 = p[3] + t29*t30
+    t31 = D4 + t29*t30
     t32 = t28*t4 + t31*t5
     t33 = t28*t5 - t31*t4
     t34 = -t32*t4 + t33*t5
-    t35 = p[2] + t32*t5 + t33*t4
+    t35 = L2 + t32*t5 + t33*t4
     t36 = t1*t34 + t2*t35
     t37 = -t1*t35 + t2*t34
     t38 = -t1*t36 + t2*t37
-    t39 = 0.5*q[0]
+    t39 = 0.5*theta1
     t40 = casadi.sin(t39)
     t41 = t26*t7 - t27*t8
     t42 = t4**2 + t5**2
-    t43 = -p[1] + t41*t42
+    t43 = -d3 + t41*t42
     t44 = t1**2 + t2**2
-    t45 = p[0] + p[1] + t43*t44
+    t45 = D3 + d3 + t43*t44
     t46 = casadi.cos(t39)
     t47 = t38*t46 + t40*t45
     t48 = -t38*t40 + t45*t46
