@@ -32,9 +32,10 @@ import sympy as sp
 # A name every target accepts: ASCII, starting with a letter, at most 48
 # characters (MATLAB's limit is 63; the rest is room for a suffix).
 IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,47}\Z")
-# Function names carry the model prefix (at most 48) and a quantity suffix;
-# 63 is MATLAB's namelengthmax, past which a function name is truncated.
-FUNCTION_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,62}\Z")
+# Function names carry the model prefix (an id: [A-Za-z_][A-Za-z0-9_]{0,47}) and a quantity
+# suffix; 63 is MATLAB's namelengthmax, past which a function name is truncated.  A leading
+# underscore is kept as the user chose it: C, C++, Octave and Python all accept it.
+FUNCTION_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,62}\Z")
 STEM_LENGTH = 40
 # In no identifier, so in no model symbol's name; and below every character an identifier has,
 # so a marked name sorts where the plain one would (x1' < x12' < x2' < xd1, as x1 < x12 < x2 < xd1).
@@ -159,9 +160,9 @@ def allocate(function_name: str, inputs, outputs, temporaries=()) -> CodeNames:
     chosen around them.  Raises ValueError if the convention itself is not portable.
     """
     fixed = [function_name] + [name for name, _ in inputs] + list(outputs)
-    if not FUNCTION_NAME.match(function_name) or "__" in function_name or function_name in KEYWORDS:
+    if not FUNCTION_NAME.match(function_name) or function_name in KEYWORDS:
         raise ValueError(f"function name {function_name!r} is not a portable identifier "
-                         f"(expected {FUNCTION_NAME.pattern[:-2]}, no '__', not a reserved word)")
+                         f"(expected {FUNCTION_NAME.pattern[:-2]}, not a reserved word)")
     for name in fixed[1:]:
         if not portable(name, KEYWORDS):
             raise ValueError(f"{function_name}: argument name {name!r} is not a portable identifier")
