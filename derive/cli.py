@@ -1,14 +1,16 @@
 """Command line: `python -m derive --help`.
 
 Errors in user input (model files, options) print one line naming the file and
-field and exit with status 2; ``--debug`` shows the traceback instead.
+field and exit with status 2; ``--debug`` shows the traceback instead.  User
+text in messages and in printed summaries (names, paths) is escaped and cut by
+:mod:`derive.messages`, so that no file can write control characters to the
+terminal.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-import re
 import sys
 import warnings
 from pathlib import Path
@@ -17,7 +19,8 @@ import sympy as sp
 
 from . import kinematics as kin
 from .expr import ExpressionError, parse_expression
-from .loader import available_models, load
+from .loader import ID_PATTERN, available_models, is_identifier, load
+from .messages import clipped, one_line, quoted, shown
 from .model import Model, ModelError, numeric
 from .notation import matrix_entries, thesis_text
 
@@ -29,14 +32,22 @@ EMIT_EXTRA = ("frames", "jacobian_dot", "regressor", "base_regressor", "dtau_dq"
 
 
 class UsageError(Exception):
-    pass
+    """A bad command line; the message quotes user text with :func:`derive.messages.shown`."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a bad command line gives the one ``error:`` line and exit status 2 of every
+    other bad input (argparse would print the usage first and quote the text raw)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"error: {one_line(message, 300)} (see {self.prog} --help)\n")
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="derive", description=(
+    p = _Parser(prog="derive", description=(
         "Symbolic kinematics and dynamics of serial robot chains, emitted as checked code."))
     p.add_argument("--debug", action="store_true", help="show tracebacks on errors")
-    sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True, parser_class=_Parser)
     sub.add_parser("models", help="list the shipped models")
     show = sub.add_parser("show", help="summarise a model (shipped id or path to a .toml file)")
     show.add_argument("model")
@@ -82,7 +93,7 @@ def _substitutions(model: Model, text: str) -> dict[sp.Symbol, sp.Expr]:
     for item in filter(None, (t.strip() for t in split_top_level(text))):
         name, sep, value = item.partition("=")
         if not sep or name.strip() not in known:
-            raise UsageError(f"--at: {item!r}: expected NAME=EXPR with NAME one of {', '.join(known)}")
+            raise UsageError(f"--at: {quoted(item)}: expected NAME=EXPR with NAME one of {', '.join(known)}")
         try:
             out[known[name.strip()]] = parse_expression(value.strip(), where=f"--at {name.strip()}")
         except ExpressionError as exc:
@@ -124,15 +135,16 @@ def cmd_models() -> int:
 
 def cmd_show(ref: str) -> int:
     m = robot_model(ref)
-    print(f"{m.id}: {m.title}\n  source: {m.source}\n  file: {m.path}")
+    # names, title and paths are the file's text: escaped (a URDF name may hold a newline or ESC)
+    print(f"{m.id}: {clipped(m.title, 200)}\n  source: {clipped(m.source, 300)}\n  file: {clipped(m.path, 300)}")
     print(f"  parameters: {', '.join(s.name for s in m.parameters) or '(none)'}")
     if m.values:
         print("  values: " + ", ".join(f"{s.name}={v}" for s, v in m.values))
     print(f"  gravity: {list(m.gravity)}")
     for n, j in enumerate(m.joints, start=1):
-        print(f"  {n}. {j.name} ({j.type}, q={j.q}, forms: {', '.join(j.given)}) "
+        print(f"  {n}. {clipped(j.name)} ({j.type}, q={j.q}, forms: {', '.join(j.given)}) "
               f"local axis {list(j.local.axis)} xyz {list(j.local.xyz)}; "
-              f"base axis {list(j.base.axis)} point {list(j.base.point)}; link {j.link.name} m={j.link.mass}")
+              f"base axis {list(j.base.axis)} point {list(j.base.point)}; link {clipped(j.link.name)} m={j.link.mass}")
     return 0
 
 
@@ -153,7 +165,7 @@ def cmd_fk(args) -> int:
             if all(j.dh is not None for j in m.joints):
                 _print_matrix("DH", kin.dh_fk(m), m, args.notation, subs)
             elif args.method == "dh":
-                raise UsageError(f"{m.path}: model {m.id} has no DH table")
+                raise UsageError(f"{clipped(m.path, 200)}: model {m.id} has no DH table")
         elif method == "Kq":
             names = [t.strip() for t in split_top_level(args.point)]
             if len(names) != 3:
@@ -216,11 +228,19 @@ EXIT_CHECKER = 1
 
 
 def robot_model(ref: str, base: str | None = None, tip: str | None = None, model_id: str | None = None) -> Model:
-    """A model from a URDF file (chain base -> tip) or a model file / shipped id."""
+    """A model from a URDF file (chain base -> tip) or a model file / shipped id.
+
+    A URDF robot name that is no identifier gives an id made from it, and one
+    line on stderr saying so (unless ``model_id`` is given).
+    """
     if str(ref).lower().endswith(".urdf"):
         from .urdf import load_urdf
 
-        return load_urdf(ref, base=base, tip=tip, model_id=model_id).model
+        chain = load_urdf(ref, base=base, tip=tip, model_id=model_id)
+        if model_id is None and chain.id_was_derived:
+            print(f"derive: robot name {quoted(chain.robot_name)} is not an identifier; "
+                  f"using id {quoted(chain.model.id)}", file=sys.stderr)
+        return chain.model
     if base or tip:
         raise UsageError("--base and --tip apply to URDF files only")
     model = load(ref)
@@ -235,13 +255,14 @@ def cmd_emit(args) -> int:
     wanted = [q.strip() for q in args.quantities.split(",") if q.strip()]
     unknown = [q for q in wanted if q not in EMIT_QUANTITIES + EMIT_EXTRA]
     if unknown or not wanted:
-        raise UsageError(f"--quantities: unknown {unknown}; expected some of "
+        raise UsageError(f"--quantities: unknown {shown(unknown)}; expected some of "
                          f"{', '.join(EMIT_QUANTITIES + EMIT_EXTRA)}")
-    if args.model_id is not None and not re.fullmatch(r"[a-z][a-z0-9_]*", args.model_id):
-        raise UsageError(f"--id {args.model_id!r}: expected a lower-case identifier")
+    if args.model_id is not None and not is_identifier(args.model_id):
+        raise UsageError(f"--id {quoted(args.model_id)}: expected an identifier matching {ID_PATTERN.pattern} "
+                         "(letters, digits and _, not starting with a digit, at most 48 characters)")
     say = lambda msg: print(f"derive: {msg}", file=sys.stderr)  # noqa: E731
     model = numeric(robot_model(args.robot, args.base, args.tip, args.model_id))
-    say(f"{model.id}: {model.dof} joints ({', '.join(j.name for j in model.joints)})")
+    say(f"{model.id}: {model.dof} joints ({', '.join(clipped(j.name, 40) for j in model.joints)})")
     kin_q = [q for q in wanted if q in ("fk", "frames", "jacobian", "jacobian_dot")]
     dyn_q = [q for q in wanted if q not in kin_q]
     fns = []
@@ -291,7 +312,7 @@ def cmd_thesis_diff(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     warnings.simplefilter("default")
-    warnings.formatwarning = lambda msg, *a, **k: f"warning: {msg}\n"
+    warnings.formatwarning = lambda msg, *a, **k: f"warning: {one_line(str(msg))}\n"
     try:
         if args.command == "models":
             return cmd_models()
@@ -311,7 +332,7 @@ def main(argv: list[str] | None = None) -> int:
     except (ModelError, UsageError) as exc:
         if args.debug:
             raise
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(str(exc))}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("interrupted; nothing was changed", file=sys.stderr)

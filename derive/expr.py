@@ -7,6 +7,17 @@ with ``ast.parse`` and the SymPy expression is built here from a whitelist of
 node types.  Numbers become exact rationals, so derived kinematics stay exact,
 and sizes are bounded so that a hostile file cannot keep SymPy busy for hours
 (``9**9**9``) or exhaust memory.
+
+Numbers, as written and as computed from a field's expression, must be finite,
+at most ``MAX_NUMBER_TEXT`` (64) characters long, and either exactly 0 or of a
+magnitude in [1e-100, 1e100].  Why this range: every quantity derived and
+emitted (poses, Jacobians, M, C, g, tau, regressors) is a sum of terms each of
+which multiplies at most three model numbers (a mass times two lengths, an
+inertia times rotation entries of magnitude at most 1, a length times gravity),
+so every such product stays within [1e-300, 1e300], inside the range of normal
+doubles (2.2e-308 .. 1.8e308): nothing the derivation produces overflows to
+inf or falls into the subnormals, where precision is lost.  Real robots use
+numbers between about 1e-12 (small inertias) and 1e4 (masses).
 """
 
 from __future__ import annotations
@@ -17,16 +28,22 @@ import math
 import operator
 import re
 import warnings
-from decimal import Decimal
+from dataclasses import dataclass
+from decimal import Decimal, InvalidOperation
 from fractions import Fraction
 from types import MappingProxyType
 from typing import Any, Mapping
 
 import sympy as sp
 
-__all__ = ["ExpressionError", "symbol", "FUNCTIONS", "CONSTANTS", "parse_expression", "parse_notation"]
+from .messages import shown as _show
+
+__all__ = ["ExpressionError", "symbol", "FUNCTIONS", "CONSTANTS", "NumberText", "parse_expression",
+           "parse_number", "parse_notation", "MAX_NUMBER_TEXT", "SMALLEST", "LARGEST"]
 
 MAX_TEXT, MAX_NODES, MAX_DEPTH, MAX_EXPONENT, MAX_DIGITS = 1000, 200, 40, 64, 30
+MAX_NUMBER_TEXT = 64  # characters of one number as written
+SMALLEST, LARGEST = Fraction(1, 10**100), Fraction(10**100)  # magnitudes of non-zero numbers (see above)
 # SymPy factorises rational powers of numbers eagerly; beyond ~512 bits each
 # costs tenths of a second, which a 200-node text could multiply.
 MAX_BITS = 512
@@ -51,6 +68,7 @@ FUNCTIONS: Mapping[str, tuple[Any, int]] = MappingProxyType({
 })
 CONSTANTS: Mapping[str, sp.Expr] = MappingProxyType({"pi": sp.pi})
 
+MAX_NAME = 48  # characters of a symbol name, as of a model id (see derive.loader.ID_PATTERN)
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _ALLOWED = "allowed: " + ", ".join(sorted(FUNCTIONS))
 _EXPECTED = "expected numbers, symbols, pi, + - * / ** and calls of " + _ALLOWED[9:]
@@ -67,13 +85,12 @@ _CONSTRUCTS = {
 }
 
 
-def _show(value: Any, limit: int = 200) -> str:
-    # repr of a huge int raises, and a megabyte of text helps nobody in a message
-    try:
-        text = repr(value)
-    except ValueError:
-        return f"<{type(value).__name__} too large to show>"
-    return text if len(text) <= limit else text[:limit] + "..."
+@dataclass(frozen=True)
+class NumberText:
+    """A number as written in a file (a TOML float), kept as its text: the length and the
+    digits are checked before any conversion, and the decimal the author wrote is exact."""
+
+    text: str
 
 
 def symbol(name: str) -> sp.Symbol:
@@ -81,6 +98,9 @@ def symbol(name: str) -> sp.Symbol:
     if not isinstance(name, str) or not _IDENTIFIER.fullmatch(name):
         raise ExpressionError(f"symbol name {_show(name)} is not a plain identifier; "
                               "expected [A-Za-z_][A-Za-z0-9_]*")
+    if len(name) > MAX_NAME:
+        raise ExpressionError(f"symbol name {_show(name)} is {len(name)} characters long; "
+                              f"expected at most {MAX_NAME}")
     if name.startswith("__"):
         raise ExpressionError(f"symbol name {name!r} must not start with '__'")
     # such a symbol could never be referred to in an expression
@@ -89,24 +109,56 @@ def symbol(name: str) -> sp.Symbol:
     return sp.Symbol(name, real=True)
 
 
+_RANGE = "expected 0 or a magnitude between 1e-100 and 1e100"
+
+
 def _exact(value: int | float | Decimal, literal: str | None = None) -> sp.Rational:
-    """The exact SymPy number; ``literal`` is the source text of a float literal."""
+    """The exact SymPy number; ``literal`` is the source text of a literal."""
+    if literal is not None and len(literal) > MAX_NUMBER_TEXT:
+        raise _Reject(f"number is {len(literal)} characters long; expected at most {MAX_NUMBER_TEXT}")
     if isinstance(value, int):
         if abs(value) >= 10**MAX_DIGITS:
             raise _Reject(f"integer has more than {MAX_DIGITS} digits")
-        return sp.Integer(value)
-    if isinstance(value, float) and not math.isfinite(value):
-        raise _Reject("number is not finite")
-    # the decimal text, not the nearest binary float, is what the author meant
+        return _in_range(sp.Integer(value))
+    # the decimal text, not the nearest binary float (inf for 1e399), is what the author meant
     if isinstance(value, float):
+        if not (literal or math.isfinite(value)):
+            raise _Reject("number is not finite")
         value = Decimal(literal.replace("_", "") if literal else repr(value))
     if not value.is_finite():
         raise _Reject("number is not finite")
-    _, digits, exponent = value.as_tuple()
-    if len(digits) > MAX_DIGITS or abs(exponent) > 400:
-        raise _Reject(f"number has more than {MAX_DIGITS} digits or an exponent beyond 400")
+    _, digits, _ = value.as_tuple()
+    if len(digits) > MAX_DIGITS:
+        raise _Reject(f"number has more than {MAX_DIGITS} digits")
+    # 10**adjusted() <= |value| < 10**(adjusted() + 1): a cheap bound before the exact
+    # conversion, which for 1e-999999999 would build a billion-digit integer
+    if value and not -101 <= value.adjusted() <= 100:
+        raise _Reject(f"number {value} is out of range; {_RANGE}")
     exact = Fraction(value)
-    return sp.Rational(exact.numerator, exact.denominator)
+    return _in_range(sp.Rational(exact.numerator, exact.denominator))
+
+
+def _in_range(number: sp.Expr) -> sp.Expr:
+    """``number`` if it is 0 or of a magnitude the derivation's doubles can carry (see the module doc)."""
+    if number != 0 and not SMALLEST <= _magnitude(number) <= LARGEST:  # also refuses nan
+        raise _Reject(f"value {_show(sp.N(number, 3), 40)} is out of range; {_RANGE}")
+    return number
+
+
+def parse_number(text: str, where: str = "") -> sp.Rational:
+    """One decimal number written in a file (e.g. a URDF attribute) -> exact rational, bounded as above."""
+    prefix = f"{where}: " if where else ""
+    text = text.strip()
+    try:
+        if len(text) > MAX_NUMBER_TEXT:  # before Decimal(), which would read a megabyte of digits
+            raise _Reject(f"expected a number of at most {MAX_NUMBER_TEXT} characters, got {len(text)} characters")
+        try:
+            value = Decimal(text)
+        except InvalidOperation:
+            raise _Reject("expected a number") from None
+        return _exact(value, text)
+    except _Reject as exc:
+        raise ExpressionError(f"{prefix}{exc}, got {_show(text)}") from None
 
 
 def _magnitude(number: sp.Expr) -> float | Fraction:
@@ -133,9 +185,13 @@ def parse_expression(value: Any, symbols: Mapping[str, sp.Expr] | None = None, *
     (e.g. ``"models/puma.toml: joints[2].xyz[0]"``) prefixes every message.
     """
     prefix = f"{where}: " if where else ""
+    if isinstance(value, NumberText):
+        return parse_number(value.text, where)
     try:
         if isinstance(value, str):
-            return _Builder(dict(symbols or {}), allow_unknown).parse(value)
+            result = _Builder(dict(symbols or {}), allow_unknown).parse(value)
+            # what the expression computes must fit the doubles too, e.g. "1e-60 * 1e-60"
+            return _in_range(result) if result.is_number else result
         if isinstance(value, (int, float, Decimal)) and not isinstance(value, bool):
             return _exact(value)
     except _Reject as exc:

@@ -1,35 +1,49 @@
 """TOML model files → frozen :class:`~derive.model.Model`.
 
-Files are read with the standard library's ``tomllib`` (floats kept as exact
-decimals) and every value goes through :func:`derive.expr.parse_expression`,
-which never evaluates text.  Every error names the file and the field.
+Files are read with the standard library's ``tomllib`` (floats kept as their
+text, then exact decimals) and every value goes through
+:func:`derive.expr.parse_expression`, which never evaluates text.  Every error
+names the file and the field.
+
+Input is bounded: a model file (TOML or URDF) is read only if it is a regular
+file after following symlinks (not a FIFO, device, socket or folder) of at
+most ``MAX_FILE_BYTES``; numbers are bounded as :mod:`derive.expr` says; a
+model id must match ``ID_PATTERN``.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import decimal
-from itertools import combinations
+import os
 import re
+import stat
 import tomllib
+import unicodedata
 import warnings
+from itertools import combinations
 from pathlib import Path
 
 import sympy as sp
 
 from . import geometry as g
 from . import quaternion as quat
-from .expr import ExpressionError, parse_expression, symbol
+from .expr import ExpressionError, NumberText, parse_expression, symbol
+from .messages import clipped, quoted, shown
 from .model import (DH_CONVENTIONS, JOINT_TYPES, REVOLUTE, BaseForm, DHForm, Joint, Link,
                     LocalForm, Matrix, Model, ModelError, Motor, axis_lines_agree, dh_home,
                     home_frames, local_from_base, vanishes)
 
-MAX_FILE_BYTES = 1_000_000
+MAX_FILE_BYTES = 4 * 1024 * 1024
 MAX_DOF = 64
+MAX_ID = 48
+MAX_NAMES = 1000  # parameters, and named values: far beyond any robot's
+# model ids and function prefixes: C, Octave and Python identifiers, short enough for every
+# generated name (prefix + "_" + quantity) to stay within the 63 significant characters of C99
+ID_PATTERN = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,%d}" % (MAX_ID - 1))
+ID_FALLBACK = "robot"
 MODELS_DIR = Path(__file__).parent / "models"
 DEFAULT_GRAVITY = (0, 0, sp.Rational(-981, 100))
 FORMS = ("local", "dh", "base")  # priority of the canonical chain
-_ID = re.compile(r"[a-z][a-z0-9_]*\Z")
 
 _TOP_KEYS = {"id", "title", "source", "parameters", "values", "gravity", "tool", "joints", "dh_table"}
 _DH_TABLE_KEYS = {"convention", "columns", "rows", "types", "links", "motors"}
@@ -42,6 +56,87 @@ _INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 _MOTOR_KEYS = {"gear_ratio", "rotor_inertia", "mass"}
 
 
+def is_identifier(text) -> bool:
+    """Whether ``text`` may be a model id or function prefix as it is."""
+    return isinstance(text, str) and ID_PATTERN.fullmatch(text) is not None
+
+
+# letters NFKD does not decompose into a base letter and marks
+_LETTERS = {"ß": "ss", "æ": "ae", "Æ": "AE", "ø": "o", "Ø": "O", "œ": "oe", "Œ": "OE", "ł": "l", "Ł": "L",
+            "đ": "d", "Đ": "D", "þ": "th", "Þ": "Th", "ı": "i"}
+
+
+def identifier_from(name: str) -> str:
+    """A model id made from any text (a URDF robot name), deterministically.
+
+    Letters lose their accents (``Müller`` -> ``Muller``), every run of other
+    characters becomes one ``_``, ``_`` at both ends is dropped, a leading digit
+    gets ``robot_`` in front, and the result is cut to ``MAX_ID`` characters;
+    if nothing is left, ``ID_FALLBACK``.  A name that already is an id is kept.
+    """
+    if is_identifier(name):
+        return name
+    letters = "".join(_LETTERS.get(c, c) for c in unicodedata.normalize("NFKD", name[:4 * MAX_ID])
+                      if not unicodedata.combining(c))
+    text = re.sub(r"[^A-Za-z0-9]+", "_", letters).strip("_")
+    if text[:1].isdigit():
+        text = f"{ID_FALLBACK}_{text}"
+    return text[:MAX_ID].rstrip("_") or ID_FALLBACK
+
+
+def read_model_file(path: str | Path, limit: int | None = None) -> bytes:
+    """The bytes of a model file, refusing anything that could block or exhaust memory.
+
+    Only a regular file (after following symlinks) of at most ``limit`` bytes
+    (default ``MAX_FILE_BYTES``) is read: the path is checked with ``stat``,
+    opened without blocking (a FIFO swapped in meanwhile cannot hang the open),
+    checked again on the open descriptor, and at most ``limit + 1`` bytes are
+    read, so a file that grows meanwhile is refused too.  Errors are
+    :class:`ModelError` naming the file.
+    """
+    limit = MAX_FILE_BYTES if limit is None else limit
+    name = str(path)
+
+    def refuse(message: str):
+        raise ModelError(name, "", message)
+
+    def check(info: os.stat_result):
+        if not stat.S_ISREG(info.st_mode):
+            refuse(f"not a regular file ({_file_kind(info.st_mode)}); expected a model file")
+        if info.st_size > limit:
+            refuse(f"file is {info.st_size} bytes, over the {limit}-byte limit")
+
+    try:
+        check(os.stat(path))
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOCTTY | os.O_CLOEXEC)
+    except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the path
+        refuse(f"cannot read file: {getattr(exc, 'strerror', None) or exc}")
+    try:
+        check(os.fstat(fd))
+        chunks, size = [], 0
+        while size <= limit:
+            chunk = os.read(fd, limit + 1 - size)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    except OSError as exc:
+        refuse(f"cannot read file: {exc.strerror or exc}")
+    finally:
+        os.close(fd)
+    if size > limit:
+        refuse(f"file grew over the {limit}-byte limit while being read")
+    return b"".join(chunks)
+
+
+def _file_kind(mode: int) -> str:
+    for test, kind in ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
+                       (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return kind
+    return "not a plain file"
+
+
 def available_models() -> dict[str, Path]:
     """Shipped models by id (the file stem), sorted."""
     return {p.stem: p for p in sorted(MODELS_DIR.glob("*.toml"))}
@@ -52,33 +147,36 @@ def load(ref: str | Path) -> Model:
     shipped = available_models()
     if isinstance(ref, str) and ref in shipped:
         return load_model(shipped[ref])
-    path = Path(ref)
-    if not path.is_file():
+    try:
+        exists = os.path.lexists(ref)
+    except ValueError:  # a NUL byte
+        exists = False
+    if not exists:
         raise ModelError(str(ref), "", f"no such model file or model id; shipped models: {', '.join(shipped)}")
-    return load_model(path)
+    return load_model(ref)
 
 
 def load_model(path: str | Path) -> Model:
-    path = Path(path)
+    """A model file (TOML) by path; see :func:`read_model_file` for what is refused."""
     try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise ModelError(str(path), "", f"file is {size} bytes, over the {MAX_FILE_BYTES}-byte limit")
-        text = path.read_bytes().decode("utf-8")
-    except OSError as exc:
-        raise ModelError(str(path), "", f"cannot read file: {exc.strerror or exc}") from None
+        text = read_model_file(path).decode("utf-8")
     except UnicodeDecodeError:
         raise ModelError(str(path), "", "file is not UTF-8 text") from None
     return load_model_text(text, str(path))
 
 
 def load_model_text(text: str, path: str = "<string>") -> Model:
-    if len(text.encode("utf-8")) > MAX_FILE_BYTES:
+    if len(text.encode("utf-8", "surrogatepass")) > MAX_FILE_BYTES:
         raise ModelError(path, "", f"text is over the {MAX_FILE_BYTES}-byte limit")
     try:
-        data = tomllib.loads(text, parse_float=decimal.Decimal)
+        # floats stay text (NumberText), so that 1e399 is refused by name, not read as inf
+        data = tomllib.loads(text, parse_float=NumberText)
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(path, "", f"malformed TOML: {exc}") from None
+    except RecursionError:
+        raise ModelError(path, "", "malformed TOML: arrays or tables nested too deeply") from None
+    except ValueError:  # int() of tomllib refuses more than 4300 digits
+        raise ModelError(path, "", "malformed TOML: an integer with more than 4300 digits") from None
     return _Reader(path).model(data)
 
 
@@ -103,12 +201,12 @@ class _Reader:
         e = self.expr(value, where)
         sign_ok = e.is_nonnegative if allow_zero else e.is_positive
         if sign_ok is False or (not e.free_symbols and not sign_ok):
-            self.fail(where, f"must be {'non-negative' if allow_zero else 'positive'}, got {e}")
+            self.fail(where, f"must be {'non-negative' if allow_zero else 'positive'}, got {shown(e)}")
         return e
 
     def vector(self, value, where: str, n: int = 3) -> sp.Matrix:
         if not isinstance(value, list) or len(value) != n:
-            self.fail(where, f"expected a list of {n} numbers or expressions, got {value!r}")
+            self.fail(where, f"expected a list of {n} numbers or expressions, got {shown(value)}")
         return sp.Matrix([self.expr(v, f"{where}[{k}]") for k, v in enumerate(value)])
 
     def table(self, value, where: str, allowed: set[str], required: tuple[str, ...] = ()) -> dict:
@@ -116,7 +214,8 @@ class _Reader:
             self.fail(where, f"expected a table, got {type(value).__name__}")
         unknown = sorted(set(value) - allowed)
         if unknown:
-            self.fail(f"{where}.{unknown[0]}" if where else unknown[0],
+            key = clipped(unknown[0], 40)
+            self.fail(f"{where}.{key}" if where else key,
                       f"unknown field; expected one of: {', '.join(sorted(allowed))}")
         for key in required:
             if key not in value:
@@ -125,7 +224,7 @@ class _Reader:
 
     def string(self, value, where: str) -> str:
         if not isinstance(value, str) or not value.strip():
-            self.fail(where, f"expected a non-empty string, got {value!r}")
+            self.fail(where, f"expected a non-empty string, got {shown(value)}")
         return value
 
     def new_symbol(self, name, where: str) -> sp.Symbol:
@@ -135,7 +234,7 @@ class _Reader:
         except ExpressionError as exc:
             self.fail(where, str(exc))
         if name in self.used:
-            self.fail(where, f"symbol {name!r} is already defined")
+            self.fail(where, f"symbol {quoted(name)} is already defined")
         self.used.add(name)
         return s
 
@@ -159,8 +258,9 @@ class _Reader:
         if "joints" in data and "dh_table" in data:
             self.fail("joints", "give the chain either as [[joints]] tables or as one [dh_table], not both")
         model_id = self.string(data["id"], "id")
-        if not _ID.match(model_id):
-            self.fail("id", f"{model_id!r} is not a lower-case identifier ([a-z][a-z0-9_]*)")
+        if not is_identifier(model_id):
+            self.fail("id", f"{quoted(model_id)} is not an identifier; expected {ID_PATTERN.pattern} "
+                      "(letters, digits and _, not starting with a digit, at most 48 characters)")
         parameters = self.parameters(data.get("parameters", []))
         values = self.values(data.get("values", {}))
         if "dh_table" in data:
@@ -176,7 +276,9 @@ class _Reader:
         self.unique([r["link"].name for r in raw], "link.name", "link")
         tool = self.tool(data.get("tool"))
         joints, tool = self.chain(raw, tool)
-        return Model(id=model_id, title=str(data.get("title", model_id)), source=str(data.get("source", "")),
+        title, source = (self.string(data[k], k) if k in data else default
+                         for k, default in (("title", model_id), ("source", "")))
+        return Model(id=model_id, title=title, source=source,
                      path=self.path, joints=tuple(joints), parameters=tuple(parameters),
                      values=tuple(values), gravity=Matrix(gravity), tool=Matrix(tool))
 
@@ -186,7 +288,7 @@ class _Reader:
         columns = value.get("columns", list(_DH_COLUMNS))
         if not isinstance(columns, list) or sorted(columns) != sorted(_DH_COLUMNS):
             self.fail("dh_table.columns", f"expected the four names {', '.join(_DH_COLUMNS)} in some order, "
-                      f"got {columns!r}")
+                      f"got {shown(columns)}")
         rows = value["rows"]
         if not isinstance(rows, list) or not rows:
             self.fail("dh_table.rows", "expected a list of rows, one per joint")
@@ -201,7 +303,7 @@ class _Reader:
         for i, row in enumerate(rows):
             where = f"dh_table.rows[{i}]"
             if not isinstance(row, list) or len(row) != 4:
-                self.fail(where, f"expected 4 entries ({', '.join(columns)}), got {row!r}")
+                self.fail(where, f"expected 4 entries ({', '.join(columns)}), got {shown(row)}")
             for k, cell in enumerate(row):
                 self.expr(cell, f"{where}[{k}] ({columns[k]})")  # named errors here, not in joints[i]
             joint = {"name": f"J{i + 1}", "type": types[i],
@@ -215,6 +317,8 @@ class _Reader:
     def parameters(self, value) -> list[sp.Symbol]:
         if not isinstance(value, list):
             self.fail("parameters", "expected a list of symbol names")
+        if len(value) > MAX_NAMES:
+            self.fail("parameters", f"{len(value)} parameters, over the limit of {MAX_NAMES}")
         out = []
         for k, name in enumerate(value):
             s = self.new_symbol(name, f"parameters[{k}]")
@@ -225,13 +329,16 @@ class _Reader:
     def values(self, value) -> list[tuple[sp.Symbol, sp.Expr]]:
         if not isinstance(value, dict):
             self.fail("values", "expected a table of name = number")
+        if len(value) > MAX_NAMES:
+            self.fail("values", f"{len(value)} named values, over the limit of {MAX_NAMES}")
         out, numeric = [], {}
         for name, v in value.items():
-            s = self.new_symbol(name, f"values.{name}")
+            where = f"values.{clipped(name, 40)}"
+            s = self.new_symbol(name, where)
             try:
                 e = parse_expression(v, numeric)
             except ExpressionError as exc:
-                self.fail(f"values.{name}", f"{exc} (a value may use numbers and earlier values only)")
+                self.fail(where, f"{exc} (a value may use numbers and earlier values only)")
             numeric[name] = e
             self.names[name] = s
             out.append((s, e))
@@ -241,10 +348,10 @@ class _Reader:
         where = f"joints[{i}]"
         self.table(data, where, _JOINT_KEYS, ("name", "type"))
         name = self.string(data["name"], f"{where}.name")
-        where = f"joints[{i}] ({name})"
+        where = f"joints[{i}] ({clipped(name, 40)})"
         jtype = data["type"]
         if jtype not in JOINT_TYPES:
-            self.fail(f"{where}.type", f"unknown joint type {jtype!r}; expected one of: {', '.join(JOINT_TYPES)}")
+            self.fail(f"{where}.type", f"unknown joint type {shown(jtype)}; expected one of: {', '.join(JOINT_TYPES)}")
         out = {"name": name, "type": jtype, "where": where}
         for var, default in (("q", "q"), ("qd", "qd"), ("qdd", "qdd")):
             out[var] = self.new_symbol(data.get(var, f"{default}{i + 1}"), f"{where}.{var}")
@@ -283,7 +390,7 @@ class _Reader:
         self.table(data, where, _LINK_KEYS, ("mass",))
         lumped = data.get("lumped", False)
         if not isinstance(lumped, bool):
-            self.fail(f"{where}.lumped", f"expected true or false, got {lumped!r}")
+            self.fail(f"{where}.lumped", f"expected true or false, got {shown(lumped)}")
         mass = self.positive_or_symbolic(data["mass"], f"{where}.mass", allow_zero=lumped)
         com = self.vector(data.get("com", [0, 0, 0]), f"{where}.com")
         inertia_data = self.table(data.get("inertia", {}), f"{where}.inertia", set(_INERTIA_KEYS))
@@ -325,7 +432,7 @@ class _Reader:
         seen = set()
         for i, n in enumerate(names):
             if n in seen:
-                self.fail(f"joints[{i}].{key}", f"duplicate {what} name {n!r}")
+                self.fail(f"joints[{i}].{key}", f"duplicate {what} name {quoted(n)}")
             seen.add(n)
 
     # -- one canonical chain ---------------------------------------------
@@ -340,8 +447,8 @@ class _Reader:
             first = raw[0]["dh"].convention
             for r in raw:
                 if r["dh"].convention != first:
-                    self.fail(f"{r['where']}.dh.convention", f"{r['dh'].convention!r} differs from "
-                              f"joint 0's {first!r}; all joints must use the same DH convention")
+                    self.fail(f"{r['where']}.dh.convention", f"{shown(r['dh'].convention)} differs from "
+                              f"joint 0's {shown(first)}; all joints must use the same DH convention")
         canonical = next(f for f in FORMS if form_on_all(raw, f))
         links = [r["link"] for r in raw]
         if canonical == "local":

@@ -25,6 +25,7 @@ import sympy as sp
 
 from . import geometry as g
 from . import quaternion as quat
+from .messages import clipped, one_line
 from .trig import trig_is_zero
 
 REVOLUTE, PRISMATIC = "revolute", "prismatic"
@@ -39,8 +40,10 @@ class ModelError(Exception):
 
     def __init__(self, path: str, fieldname: str, message: str):
         self.path, self.field, self.message = str(path), fieldname, message
-        where = f"{self.path}: {fieldname}" if fieldname else self.path
-        super().__init__(f"{where}: {message}")
+        # the path is user text, escaped and cut here; field and message quote their own user
+        # text (a joint name is part of the field), and are kept to one line
+        where = clipped(self.path, 200) + (f": {one_line(fieldname, 160)}" if fieldname else "")
+        super().__init__(f"{where}: {one_line(message)}")
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,8 @@
 """URDF files as models: a serial chain picked from the link tree by base and tip links.
 
 Parsing uses ``defusedxml`` (entity expansion, external entities and DTDs are
-refused) on files of at most ``MAX_FILE_BYTES``.  What is read:
+refused) on regular files of at most ``MAX_FILE_BYTES`` (see
+:func:`derive.loader.read_model_file`).  What is read:
 
 * joints ``revolute``, ``continuous`` (both revolute here) and ``prismatic``, with
   ``origin`` xyz/rpy (the child frame in the parent link frame) and ``axis``;
@@ -11,26 +12,34 @@ refused) on files of at most ``MAX_FILE_BYTES``.  What is read:
 * link ``inertial``: origin xyz/rpy, mass, inertia (about the centre of mass, in
   the inertial frame).
 
-``floating`` and ``planar`` joints, ``mimic`` joints, links with two parents
-(closed loops) and moving joints off the chosen chain are errors naming the
-joint.  Numbers are exact (decimal text -> rationals); an rpy angle within 1e-12
-of a multiple of pi/2 is taken as that multiple, so that the usual frame
-rotations stay exact.  Gravity is (0, 0, -9.81) m/s^2 unless given.
+``floating`` and ``planar`` joints, ``mimic`` joints, links with two parents,
+closed loops of joints, and moving joints off the chosen chain are errors naming
+the joint.  Every traversal of the tree is iterative and linear in its size, so
+a chain of thousands of fixed joints loads; at most ``MAX_ELEMENTS`` links and
+as many joints are read.  Numbers are exact (decimal text -> rationals) and
+bounded as in :mod:`derive.expr`; an rpy angle within 1e-12 of a multiple of
+pi/2 is taken as that multiple, so that the usual frame rotations stay exact.
+Gravity is (0, 0, -9.81) m/s^2 unless given.
+
+Names of links and joints may be any text: they are only quoted (escaped) in
+messages and never reach a file name.  The model id is the robot name if that
+is an identifier, else one made from it by :func:`derive.loader.identifier_from`.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from decimal import Decimal, InvalidOperation
+from functools import cached_property
 from pathlib import Path
 
 import sympy as sp
 
 from . import geometry as g
 from . import quaternion as quat
-from .expr import symbol
-from .loader import MAX_DOF, MAX_FILE_BYTES, _psd
+from .expr import ExpressionError, parse_number, symbol
+from .loader import MAX_DOF, MAX_FILE_BYTES, _psd, identifier_from, read_model_file
+from .messages import listing, quoted, shown
 from .model import BaseForm, Joint, Link, LocalForm, Matrix, Model, ModelError, home_frames
 
 __all__ = ["load_urdf", "UrdfChain", "link_poses"]
@@ -39,6 +48,8 @@ MOVING = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prisma
 UNSUPPORTED = {"floating", "planar"}
 GRAVITY = (0, 0, sp.Rational(-981, 100))
 SNAP = 1e-12
+IDENTITY = sp.ImmutableMatrix([1, 0, 0, 0])  # the quaternion of no rotation
+MAX_ELEMENTS = 10_000  # links, and joints: far beyond any robot, and each costs a little SymPy
 
 
 @dataclass(frozen=True)
@@ -47,9 +58,31 @@ class _Joint:
     type: str
     parent: str
     child: str
-    origin: sp.Matrix  # 4x4
+    xyz: tuple  # origin of the child frame in the parent link frame
+    rpy: tuple  # its orientation, Rz(yaw) Ry(pitch) Rx(roll)
     axis: sp.Matrix
     mimic: bool
+
+    # Built only for the joints that are used (a file may hold thousands), once each.
+    @cached_property
+    def origin(self) -> sp.Matrix:
+        """The child frame in the parent link frame, 4x4."""
+        x, y, z = self.xyz
+        if not any(self.rpy):  # most fixed joints: built directly, item by item assignment is slow
+            return sp.Matrix([[1, 0, 0, x], [0, 1, 0, y], [0, 0, 1, z], [0, 0, 0, 1]])
+        return g.homogeneous(g.rpy_matrix(*self.rpy), self.xyz)
+
+    @cached_property
+    def quaternion(self) -> sp.Matrix:
+        """Unit quaternion of the origin's rotation: the product of the three elementary ones.
+
+        Composed rather than recovered from the matrix: recovering it from a product of
+        many exact rotations (fixed joints folded together) costs minutes in SymPy."""
+        roll, pitch, yaw = self.rpy
+        if not any(self.rpy):
+            return IDENTITY
+        return quat.qmul(quat.qmul(quat.from_axis_angle((0, 0, 1), yaw), quat.from_axis_angle((0, 1, 0), pitch)),
+                         quat.from_axis_angle((1, 0, 0), roll))
 
 
 @dataclass(frozen=True)
@@ -66,6 +99,13 @@ class UrdfChain:
     model: Model
     # link name -> (index of the moving joint whose frame carries it, 0 for the base; pose in that frame)
     links: dict[str, tuple[int, sp.Matrix]]
+    # the text the model id was made from: <robot name>, else the file name without .urdf
+    robot_name: str = ""
+
+    @property
+    def id_was_derived(self) -> bool:
+        """Whether the id differs from the robot name (that name is no identifier)."""
+        return self.model.id != self.robot_name
 
 
 class _Reader:
@@ -77,28 +117,30 @@ class _Reader:
 
     def number(self, text: str, where: str) -> sp.Expr:
         try:
-            value = Decimal(text.strip())
-        except (InvalidOperation, AttributeError):
-            self.fail(where, f"expected a number, got {text!r}")
-        if not value.is_finite():
-            self.fail(where, f"expected a finite number, got {text!r}")
-        return sp.Rational(str(value))
+            return parse_number(text)
+        except ExpressionError as exc:
+            self.fail(where, str(exc))
 
     def numbers(self, text: str | None, where: str, n: int = 3, default: str = "0 0 0") -> list[sp.Expr]:
-        parts = (default if text is None else text).split()
+        parts = (default if text is None else text).split(maxsplit=n)  # a megabyte of numbers is not split
         if len(parts) != n:
-            self.fail(where, f"expected {n} numbers, got {text!r}")
+            self.fail(where, f"expected {n} numbers, got {shown(text)}")
         return [self.number(p, f"{where}[{k}]") for k, p in enumerate(parts)]
 
     def angle(self, value: sp.Expr) -> sp.Expr:
         k = round(float(value) / (math.pi / 2))
         return k * sp.pi / 2 if abs(float(value) - k * math.pi / 2) < SNAP else value
 
-    def origin(self, element, where: str) -> sp.Matrix:
+    def pose(self, element, where: str) -> tuple[tuple, tuple]:
+        """xyz and rpy of an <origin> element (zeros if there is none)."""
         if element is None:
-            return sp.eye(4)
+            return (0, 0, 0), (0, 0, 0)
         xyz = self.numbers(element.get("xyz"), f"{where}.origin.xyz")
         rpy = [self.angle(a) for a in self.numbers(element.get("rpy"), f"{where}.origin.rpy")]
+        return tuple(xyz), tuple(rpy)
+
+    def origin(self, element, where: str) -> sp.Matrix:
+        xyz, rpy = self.pose(element, where)
         return g.homogeneous(g.rpy_matrix(*rpy), xyz)
 
     # -- the file ----------------------------------------------------------
@@ -116,17 +158,35 @@ class _Reader:
             self.fail("", f"root element is <{root.tag}>, expected <robot>")
         return root
 
+    def elements(self, root, tag: str) -> list:
+        found = root.findall(tag)
+        if len(found) > MAX_ELEMENTS:
+            self.fail("", f"{len(found)} <{tag}> elements, over the limit of {MAX_ELEMENTS}")
+        return found
+
+    def links(self, root) -> dict:
+        """Link elements by name, each name once."""
+        links = {}
+        for element in self.elements(root, "link"):
+            name = element.get("name")
+            if not name:
+                self.fail("link", "a <link> without a name")
+            if name in links:
+                self.fail(f"link {quoted(name, 40)}", "defined twice")
+            links[name] = element
+        return links
+
     def joint(self, element) -> _Joint | None:
         name = element.get("name")
         if not name:
             self.fail("joint", "a <joint> without a name")
-        where = f"joint {name!r}"
+        where = f"joint {quoted(name, 40)}"
         jtype = element.get("type")
         if jtype in UNSUPPORTED:
-            self.fail(where, f"type {jtype!r} is not supported; serial chains of revolute, continuous, "
+            self.fail(where, f"type {shown(jtype)} is not supported; serial chains of revolute, continuous, "
                       "prismatic and fixed joints only")
         if jtype not in MOVING and jtype != "fixed":
-            self.fail(f"{where}.type", f"unknown joint type {jtype!r}")
+            self.fail(f"{where}.type", f"unknown joint type {shown(jtype)}")
         parent, child = element.find("parent"), element.find("child")
         if parent is None or child is None or not parent.get("link") or not child.get("link"):
             self.fail(where, "needs <parent link=...> and <child link=...>")
@@ -137,7 +197,7 @@ class _Reader:
             if n2 == 0:
                 self.fail(f"{where}.axis.xyz", "zero-length axis")
             axis = axis / sp.sqrt(n2)
-        return _Joint(name, jtype, parent.get("link"), child.get("link"), self.origin(element.find("origin"), where),
+        return _Joint(name, jtype, parent.get("link"), child.get("link"), *self.pose(element.find("origin"), where),
                       axis, element.find("mimic") is not None)
 
     def inertial(self, element, where: str) -> _Inertial | None:
@@ -148,7 +208,7 @@ class _Reader:
         mass_el = inertial.find("mass")
         mass = self.number(mass_el.get("value") if mass_el is not None else "0", f"{where}.mass")
         if mass < 0:
-            self.fail(f"{where}.mass", f"negative mass {mass}")
+            self.fail(f"{where}.mass", f"negative mass {shown(mass)}")
         I_el = inertial.find("inertia")
         keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
         v = {k: self.number(I_el.get(k, "0") if I_el is not None else "0", f"{where}.inertia.{k}") for k in keys}
@@ -179,94 +239,73 @@ def _merge(name: str, parts: list[tuple[sp.Matrix, _Inertial]]) -> Link:
 
 def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
               model_id: str | None = None) -> UrdfChain:
-    """The serial chain from ``base`` (default: the root link) to ``tip`` (default: the only leaf)."""
+    """The serial chain from ``base`` (default: the root link) to ``tip`` (default: the only leaf).
+
+    ``model_id`` (an identifier, checked by the caller) replaces the id made from
+    the robot name; :attr:`UrdfChain.id_was_derived` says whether that name had to
+    be changed to become an id.
+    """
     path = Path(path)
     r = _Reader(str(path))
-    try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            r.fail("", f"file is {size} bytes, over the {MAX_FILE_BYTES}-byte limit")
-        text = path.read_bytes()
-    except OSError as exc:
-        r.fail("", f"cannot read file: {exc.strerror or exc}")
-    root = r.root(text)
-    links = {}
-    for element in root.findall("link"):
-        name = element.get("name")
-        if not name:
-            r.fail("link", "a <link> without a name")
-        if name in links:
-            r.fail(f"link {name!r}", "defined twice")
-        links[name] = element
-    joints = [r.joint(e) for e in root.findall("joint")]
-    seen: set[str] = set()
-    for j in joints:
-        if j.name in seen:
-            r.fail(f"joint {j.name!r}", "defined twice")
-        seen.add(j.name)
-    by_child: dict[str, _Joint] = {}
-    children: dict[str, list[_Joint]] = {}
-    for j in joints:
-        for end in (j.parent, j.child):
-            if end not in links:
-                r.fail(f"joint {j.name!r}", f"refers to link {end!r}, which is not defined")
-        if j.child in by_child:
-            r.fail(f"joint {j.name!r}", f"link {j.child!r} already has parent joint {by_child[j.child].name!r}: "
-                   "a closed loop; serial chains only")
-        by_child[j.child] = j
-        children.setdefault(j.parent, []).append(j)
+    root = r.root(read_model_file(path, MAX_FILE_BYTES))
+    links = r.links(root)
+    joints = [r.joint(e) for e in r.elements(root, "joint")]
+    by_child, children = _tree(r, links, joints)
     roots = [name for name in links if name not in by_child]
     if len(roots) != 1:
-        r.fail("", f"expected one root link, found {roots}")
+        r.fail("", f"expected one root link, found {len(roots)}: {listing(roots)}")
     base = base or roots[0]
     for name, what in ((base, "base"), (tip, "tip")):
         if name is not None and name not in links:
-            r.fail(what, f"no link named {name!r}; links: {', '.join(links)}")
+            r.fail(what, f"no link named {quoted(name)}; links: {listing(links)}")
     if tip is None:
-        leaves = _moving_leaves(base, children)
+        leaves = _moving_leaves(base, children, by_child)
         if not leaves:
-            r.fail("", f"no moving joint below the base link {base!r}")
+            r.fail("", f"no moving joint below the base link {quoted(base)}")
         if len(leaves) != 1:
-            r.fail("tip", f"the tree branches; choose the tip link among: {', '.join(leaves)}")
+            r.fail("tip", f"the tree branches; choose the tip link among: {listing(leaves, 20)}")
         tip = leaves[0]
-    chain = []  # joints from base to tip
+    chain = []  # joints from base to tip; ends at a root since the tree has no loops
     link = tip
     while link != base:
         if link not in by_child:
-            r.fail("tip", f"link {tip!r} is not below the base link {base!r}")
+            r.fail("tip", f"link {quoted(tip)} is not below the base link {quoted(base)}")
         chain.append(by_child[link])
         link = by_child[link].parent
     chain.reverse()
     on_chain = {j.name for j in chain}
     for j in chain:
         if j.mimic:
-            r.fail(f"joint {j.name!r}.mimic", "mimic joints are not supported")
+            r.fail(f"joint {quoted(j.name, 40)}.mimic", "mimic joints are not supported")
     moving = [j for j in chain if j.type != "fixed"]
     if not moving:
-        r.fail("tip", f"no moving joint between {base!r} and {tip!r}")
+        r.fail("tip", f"no moving joint between {quoted(base)} and {quoted(tip)}")
     if len(moving) > MAX_DOF:
         r.fail("", f"{len(moving)} moving joints, over the limit of {MAX_DOF}")
 
     # every link carried by each moving joint's frame, with its pose there
     carried: dict[str, tuple[int, sp.Matrix]] = {base: (0, sp.eye(4))}
     _carry_fixed(r, base, 0, sp.eye(4), children, on_chain, carried)
-    frame, pose = 0, sp.eye(4)
+    frame, pose, turn = 0, sp.eye(4), IDENTITY  # turn: the quaternion of pose
     homes = []
     for j in chain:
         if j.type == "fixed":
-            pose = pose * j.origin
+            pose, turn = _then(pose, j.origin), _turn(turn, j.quaternion)
         else:
-            homes.append(pose * j.origin)
-            frame, pose = frame + 1, sp.eye(4)
+            homes.append((_then(pose, j.origin), _turn(turn, j.quaternion)))
+            frame, pose, turn = frame + 1, sp.eye(4), IDENTITY
         carried[j.child] = (frame, pose)
         _carry_fixed(r, j.child, frame, pose, children, on_chain, carried)
     joint_objs = []
-    for k, (j, home) in enumerate(zip(moving, homes), start=1):
-        parts = [(p, r.inertial(links[name], f"link {name!r}")) for name, (f, p) in carried.items() if f == k]
+    for k, (j, (home, turn)) in enumerate(zip(moving, homes), start=1):
+        parts = [(p, r.inertial(links[name], f"link {quoted(name, 40)}"))
+                 for name, (f, p) in carried.items() if f == k]
         parts = [(p, i) for p, i in parts if i is not None]
         link = _merge(j.child, parts) if parts else Link.from_com(j.child, 0, sp.zeros(3, 1), sp.zeros(3, 3))
         R = home[:3, :3]
-        local = LocalForm(Matrix(j.axis), Matrix(home[:3, 3]), Matrix(R), Matrix(quat.from_matrix(R)))
+        if turn[0].is_Rational and turn[0] < 0:  # the sign with q0 >= 0, as quat.from_matrix gives
+            turn = -turn
+        local = LocalForm(Matrix(j.axis), Matrix(home[:3, 3]), Matrix(R), Matrix(turn))
         joint_objs.append((j, local, link))
     frames = home_frames(tuple(lf for _, lf, _ in joint_objs))
     model_joints = []
@@ -274,50 +313,86 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
         base_form = BaseForm(Matrix(H[:3, :3] * lf.axis), Matrix(H[:3, 3]))
         model_joints.append(Joint(j.name, MOVING[j.type], symbol(f"q{k}"), symbol(f"qd{k}"), symbol(f"qdd{k}"),
                                   lf, base_form, None, link, None, ("local",)))
-    robot = (root.get("name") or path.stem).lower()
-    mid = model_id or "".join(c if c.isalnum() else "_" for c in robot).strip("_") or "robot"
-    if not mid[0].isalpha():
-        mid = f"robot_{mid}"
+    robot_name = root.get("name") or path.stem
     tool = carried[tip][1]
-    model = Model(id=mid, title=root.get("name") or path.stem, source=f"URDF {path.name}, {base} -> {tip}",
-                  path=str(path), joints=tuple(model_joints), parameters=(), values=(),
-                  gravity=Matrix(GRAVITY), tool=Matrix(tool))
-    return UrdfChain(model, dict(carried))
+    model = Model(id=model_id or identifier_from(robot_name), title=robot_name,
+                  source=f"URDF {path.name}, {base} -> {tip}", path=str(path), joints=tuple(model_joints),
+                  parameters=(), values=(), gravity=Matrix(GRAVITY), tool=Matrix(tool))
+    return UrdfChain(model, dict(carried), robot_name)
 
 
-def _moving_leaves(base: str, children: dict[str, list[_Joint]]) -> list[str]:
-    """Links below ``base`` with no moving joint below them, at the end of a moving joint path."""
-    out = []
-    stack = [(base, False)]
+def _then(pose: sp.Matrix, origin: sp.Matrix) -> sp.Matrix:
+    return pose * origin
+
+
+def _turn(turn: sp.Matrix, q: sp.Matrix) -> sp.Matrix:
+    return turn if q is IDENTITY else q if turn is IDENTITY else sp.ImmutableMatrix(quat.qmul(turn, q))
+
+
+def _tree(r: _Reader, links: dict, joints: list[_Joint]) -> tuple[dict[str, _Joint], dict[str, list[_Joint]]]:
+    """Parent joint of every link, and child joints of every link, of a tree: every joint's links
+    exist, no link has two parents, and no joints form a loop (else an error naming a joint)."""
+    seen: set[str] = set()
+    for j in joints:
+        if j.name in seen:
+            r.fail(f"joint {quoted(j.name, 40)}", "defined twice")
+        seen.add(j.name)
+    by_child: dict[str, _Joint] = {}
+    children: dict[str, list[_Joint]] = {}
+    for j in joints:
+        where = f"joint {quoted(j.name, 40)}"
+        for end in (j.parent, j.child):
+            if end not in links:
+                r.fail(where, f"refers to link {quoted(end)}, which is not defined")
+        if j.child in by_child:
+            r.fail(where, f"link {quoted(j.child)} already has parent joint {quoted(by_child[j.child].name)}: "
+                   "a closed loop; serial chains only")
+        by_child[j.child] = j
+        children.setdefault(j.parent, []).append(j)
+    # With one parent per link, walking up from any link ends at a root or runs in a circle.
+    # Each link is walked once: links known to reach a root are not walked again.
+    reaches_root: set[str] = set()
+    for start in links:
+        walk, on_walk, link = [], set(), start
+        while link in by_child and link not in reaches_root:
+            if link in on_walk:
+                loop = [by_child[k].name for k in walk[walk.index(link):]]
+                r.fail(f"joint {quoted(loop[0], 40)}", f"the joints {listing(loop, quote=True)} form a closed loop; "
+                       "serial chains only")
+            walk.append(link)
+            on_walk.add(link)
+            link = by_child[link].parent
+        reaches_root.update(walk)
+    return by_child, children
+
+
+def _moving_leaves(base: str, children: dict[str, list[_Joint]], by_child: dict[str, _Joint]) -> list[str]:
+    """Links below ``base`` at the end of a moving joint with no moving joint below them."""
+    order, stack = [], [base]  # the subtree, parents before children
     while stack:
-        link, moved = stack.pop()
-        below = children.get(link, [])
-        if not any(_has_moving(j, children) for j in below):
-            if moved:
-                out.append(link)
-            continue
-        for j in below:
-            if _has_moving(j, children):
-                stack.append((j.child, True))
-    return sorted(out)
-
-
-def _has_moving(j: _Joint, children) -> bool:
-    if j.type != "fixed":
-        return True
-    return any(_has_moving(k, children) for k in children.get(j.child, []))
+        link = stack.pop()
+        order.append(link)
+        stack.extend(j.child for j in children.get(link, []))
+    moving_below: dict[str, bool] = {}
+    for link in reversed(order):  # children before parents
+        moving_below[link] = any(j.type != "fixed" or moving_below[j.child] for j in children.get(link, []))
+    return sorted(link for link in order[1:] if not moving_below[link] and by_child[link].type != "fixed")
 
 
 def _carry_fixed(r: _Reader, link: str, frame: int, pose: sp.Matrix, children, on_chain, carried):
-    """Links hanging off the chain at ``link`` through fixed joints ride on its frame."""
-    for j in children.get(link, []):
+    """Links hanging off the chain at ``link`` through fixed joints ride on its frame (depth first,
+    in the order of the file)."""
+    stack = [(j, pose) for j in reversed(children.get(link, []))]
+    while stack:
+        j, parent_pose = stack.pop()
         if j.name in on_chain:
             continue
         if j.type != "fixed":
-            r.fail(f"joint {j.name!r}", "moves but is not on the chain to the tip; serial chains only "
+            r.fail(f"joint {quoted(j.name, 40)}", "moves but is not on the chain to the tip; serial chains only "
                    "(choose another tip, or remove the branch)")
-        carried[j.child] = (frame, pose * j.origin)
-        _carry_fixed(r, j.child, frame, pose * j.origin, children, on_chain, carried)
+        child_pose = _then(parent_pose, j.origin)
+        carried[j.child] = (frame, child_pose)
+        stack.extend((k, child_pose) for k in reversed(children.get(j.child, [])))
 
 
 def link_poses(chain: UrdfChain) -> dict[str, sp.Matrix]:

@@ -169,7 +169,7 @@ def test_rejected(text, fragment):
     with pytest.raises(ExpressionError, match=fragment) as info:
         parse_expression(text, SYMS)
     # the offending text is always quoted (long texts in a truncated form)
-    assert repr(text)[:100] in str(info.value)
+    assert repr(text)[:60] in str(info.value)
 
 
 def test_denial_of_service_inputs_are_rejected_fast():

@@ -105,7 +105,7 @@ CASES = [
                                                  '<parent link="b"/><child link="c"/></joint>'),
      "joint 'j': defined twice"),
     ("urdf-closed-loop", "r.urdf", urdf(extra='<joint name="k" type="revolute"><parent link="b"/>'
-                                             '<child link="a"/></joint>'), "one root link"),
+                                             '<child link="a"/></joint>'), "form a closed loop"),
     ("urdf-billion-laughs", "r.urdf", '<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaaaaaaaa">'
      + "".join(f'<!ENTITY {chr(98 + k)} "{("&" + chr(97 + k) + ";") * 10}">' for k in range(8))
      + ']><robot name="&i;"/>', "entities and DTDs are not allowed"),

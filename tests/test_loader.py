@@ -592,7 +592,7 @@ def test_model_is_frozen():
 
 
 def test_slightly_negative_moment_is_rejected_exactly():
-    error(two(extra2="link = { mass = 1, inertia = { ixx = 1, iyy = -1e-300, izz = 1 } }"),
+    error(two(extra2="link = { mass = 1, inertia = { ixx = 1, iyy = -1e-90, izz = 1 } }"),
           "joints[1] (J2).link.inertia", contains="semi-definite")
 
 

@@ -206,7 +206,7 @@ def _write(tmp_path, text: str, name: str = "bad.urdf") -> Path:
     (ROBOT.format(type="revolute", axis="0 0 0", extra=""), "joint 'j'.axis.xyz: zero-length axis"),
     (ROBOT.format(type="revolute", axis="0 0 x", extra=""), "joint 'j'.axis.xyz[2]: expected a number"),
     (ROBOT.format(type="revolute", axis="0 0 1", extra='<joint name="k" type="revolute"><parent link="b"/>'
-                  '<child link="a"/></joint>'), "one root link"),
+                  '<child link="a"/></joint>'), "the joints 'k', 'j' form a closed loop"),
     (ROBOT.format(type="revolute", axis="0 0 1", extra='<link name="c"/><joint name="k" type="revolute">'
                   '<parent link="c"/><child link="b"/></joint>'), "joint 'k': link 'b' already has parent"),
     (ROBOT.format(type="revolute", axis="0 0 1", extra='<joint name="k" type="revolute"><parent link="b"/>'
