@@ -232,3 +232,24 @@ def test_base_parameters_command_on_a_urdf_and_on_a_bad_file(tmp_path):
     bad.write_text('id = "bad"\n[[joints]]\nname = "j"\ntype = "helical"\n')
     result = derive("base-parameters", bad)
     assert result.returncode == 2 and result.stderr.startswith(f"error: {bad}") and not result.stdout
+
+
+def test_emit_id_may_use_capitals_and_a_leading_underscore(tmp_path):
+    out = tmp_path / "out"
+    result = derive("emit", "thesis_planar2", "--quantities", "fk", "--id", "_Arm2", "--out", out)
+    assert result.returncode == 0, result.stderr
+    assert any(out.rglob("_Arm2_fk.c")), sorted(out.rglob("*"))
+    for bad in ("2arm", "arm-2", "a" * 49, "arm\x1b[2J"):
+        line = one_error_line(derive("emit", "thesis_planar2", "--quantities", "fk", "--id", bad, "--out", out))
+        assert "--id" in line and "expected an identifier" in line and "\x1b" not in line, line
+    assert any(out.rglob("_Arm2_fk.c"))  # a refused --id leaves the output alone
+
+
+def test_urdf_robot_name_that_is_no_identifier_gives_a_derived_id(tmp_path):
+    path = tmp_path / "r.urdf"
+    path.write_text('<robot name="Roböter Ärm"><link name="a"/><link name="b"/><joint name="j&#10;1" '
+                    'type="revolute"><parent link="a"/><child link="b"/></joint></robot>', encoding="utf-8")
+    result = derive("show", path)
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == "derive: robot name 'Roböter Ärm' is not an identifier; using id 'Roboter_Arm'\n"
+    assert result.stdout.startswith("Roboter_Arm: Roböter Ärm\n") and "1. j\\n1 (revolute" in result.stdout

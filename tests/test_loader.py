@@ -663,3 +663,65 @@ def test_dh_table_errors_name_the_field(edit, field):
     with pytest.raises(ModelError) as info:
         load_model_text(edit(DH_TABLE), "arm.toml")
     assert f"arm.toml: {field}:" in str(info.value)
+
+
+# --------------------------------------------------------------------------
+# ids, bounded reading, messages
+
+
+@pytest.mark.parametrize("text, ok", [
+    ("a", True), ("_", True), ("UR5e", True), ("x" * 48, True), ("arm_2", True),
+    ("x" * 49, False), ("2arm", False), ("my-arm", False), ("", False), ("arm\n", False), ("ärm", False),
+])
+def test_ids_are_exactly_the_identifier_pattern(text, ok):
+    assert loader.is_identifier(text) is ok
+    if not ok and text:
+        error(two(top=f'id = "{text}"'.replace("\n", "\\n")), "id", contains="is not an identifier")
+
+
+@pytest.mark.parametrize("name, expected", [
+    ("ur5", "ur5"),  # an identifier is kept, case included
+    ("Roböter Ärm", "Roboter_Arm"),
+    ("Straße-7", "Strasse_7"),
+    ("7 dof", "robot_7_dof"),
+    ("机器人", "robot"),
+    ("--", "robot"),
+    ("a" + "b" * 100, "a" + "b" * 47),
+    ("Arm " * 75, "Arm_" * 11 + "Arm"),
+    ("x\n\x1b[2Jy", "x_2Jy"),
+])
+def test_robot_names_become_ids_deterministically(name, expected):
+    made = loader.identifier_from(name)
+    assert made == expected and loader.is_identifier(made)
+    assert loader.identifier_from(name) == made
+
+
+def test_only_regular_files_of_bounded_size_are_read(tmp_path):
+    import os
+
+    small = tmp_path / "m.toml"
+    small.write_bytes(b"x" * 10)
+    assert loader.read_model_file(small, 10) == b"x" * 10
+    with pytest.raises(ModelError, match="over the 9-byte limit"):
+        loader.read_model_file(small, 9)
+    fifo = tmp_path / "f.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(ModelError, match=r"not a regular file \(a FIFO\)"):
+        load(str(fifo))  # an existing path that is no file is not "no such model"
+    with pytest.raises(ModelError, match=r"not a regular file \(a folder\)"):
+        load(str(tmp_path))
+    with pytest.raises(ModelError, match="cannot read file"):
+        loader.read_model_file("bad\0path")
+
+
+def test_messages_escape_and_cut_user_text():
+    from derive.messages import clipped, one_line, quoted
+
+    assert quoted("a\x1b[2J\nb") == "'a\\x1b[2J\\nb'"
+    assert quoted("it's") == '"it\'s"'
+    long = quoted("x" * 1000)
+    assert len(long) == 82 and long.endswith("...'")
+    assert clipped("\u202e\udcff") == "\\u202e\\udcff"  # a bidi override and a lone surrogate
+    assert one_line("a\\n\nb" + "c" * 2000).startswith("a\\n\\nbc") and len(one_line("c" * 2000)) == 1000
+    e = ModelError("dir/\x1bm.toml", "joints[0] (x).mass", "bad\nvalue")
+    assert str(e) == "dir/\\x1bm.toml: joints[0] (x).mass: bad\\nvalue"
