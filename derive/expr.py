@@ -151,7 +151,7 @@ def parse_number(text: str, where: str = "") -> sp.Rational:
     text = text.strip()
     try:
         if len(text) > MAX_NUMBER_TEXT:  # before Decimal(), which would read a megabyte of digits
-            raise _Reject(f"expected a number of at most {MAX_NUMBER_TEXT} characters, got {len(text)} characters")
+            raise _Reject(f"expected a number of at most {MAX_NUMBER_TEXT} characters")
         try:
             value = Decimal(text)
         except InvalidOperation:

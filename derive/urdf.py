@@ -290,9 +290,9 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
     homes = []
     for j in chain:
         if j.type == "fixed":
-            pose, turn = _then(pose, j.origin), _turn(turn, j.quaternion)
+            pose, turn = _then(pose, turn, j)
         else:
-            homes.append((_then(pose, j.origin), _turn(turn, j.quaternion)))
+            homes.append(_then(pose, turn, j))
             frame, pose, turn = frame + 1, sp.eye(4), IDENTITY
         carried[j.child] = (frame, pose)
         _carry_fixed(r, j.child, frame, pose, children, on_chain, carried)
@@ -321,12 +321,67 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
     return UrdfChain(model, dict(carried), robot_name)
 
 
-def _then(pose: sp.Matrix, origin: sp.Matrix) -> sp.Matrix:
-    return pose * origin
+def _then(pose: sp.Matrix, turn: sp.Matrix | None, joint: _Joint) -> tuple[sp.Matrix, sp.Matrix | None]:
+    """``pose * joint.origin`` and its quaternion (``turn`` composed with the joint's; None: not wanted).
+
+    Exact, except where two rotations with irrational entries (rpy angles that are no
+    multiple of pi/2) meet: their exact product has entries three times the size of
+    the factors', so a row of such fixed joints would grow exponentially.  There the
+    product is rounded to the exactly orthonormal rational rotation of a rational
+    quaternion within 1e-30 of the exact one (see :func:`_rounded`), and the
+    translation to 30 significant digits: far below double precision, and the next
+    fold starts from rationals again.
+    """
+    out = pose * joint.origin
+    q = None if turn is None else turn if joint.quaternion is IDENTITY else \
+        joint.quaternion if turn is IDENTITY else sp.ImmutableMatrix(quat.qmul(turn, joint.quaternion))
+    if _irrational(pose) and _irrational(joint.origin):
+        out, rounded = _rounded(out)
+        q = None if turn is None else rounded
+    return out, q
 
 
-def _turn(turn: sp.Matrix, q: sp.Matrix) -> sp.Matrix:
-    return turn if q is IDENTITY else q if turn is IDENTITY else sp.ImmutableMatrix(quat.qmul(turn, q))
+def _irrational(T: sp.Matrix) -> bool:
+    return not all(x.is_Rational for x in T[:3, :3])
+
+
+ROUND_DIGITS = 30
+
+
+def _rounded(T: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
+    """A rational transform within 1e-30 of ``T``, whose rotation is exactly orthonormal, and the
+    unit quaternion of that rotation.
+
+    The quaternion of T's rotation is computed to 40 digits (Shepperd: the branch
+    of the largest diagonal key), each component rounded to a decimal of 30
+    significant digits, giving a rational q; then R = to_matrix(q) / |q|^2 is a
+    rational rotation exactly, and q / |q| its unit quaternion.
+    """
+    R = [[sp.N(T[i, k], 40) for k in range(3)] for i in range(3)]
+    tr = R[0][0] + R[1][1] + R[2][2]
+    keys = [tr, R[0][0], R[1][1], R[2][2]]
+    branch = max(range(4), key=lambda b: keys[b])
+    anti = [R[2][1] - R[1][2], R[0][2] - R[2][0], R[1][0] - R[0][1]]
+    if branch == 0:
+        big = sp.sqrt(1 + tr) / 2
+        q = [big] + [a / (4 * big) for a in anti]
+    else:
+        i = branch - 1
+        big = sp.sqrt(1 + 2 * R[i][i] - tr) / 2
+        q = [anti[i] / (4 * big)] + [big if k == i else (R[i][k] + R[k][i]) / (4 * big) for k in range(3)]
+    if q[0] < 0:
+        q = [-c for c in q]
+    exact = [_decimal(c) for c in q]
+    n = sum(c**2 for c in exact)
+    out = sp.eye(4)
+    out[:3, :3] = quat.to_matrix(exact) / n
+    out[:3, 3] = sp.Matrix([_decimal(sp.N(T[i, 3], 40)) for i in range(3)])
+    return out, sp.ImmutableMatrix(exact) / sp.sqrt(n)
+
+
+def _decimal(x: sp.Float) -> sp.Rational:
+    """x rounded to ROUND_DIGITS significant digits, as an exact rational (0 stays 0)."""
+    return sp.Integer(0) if x == 0 else sp.Rational(sp.Float(x, ROUND_DIGITS).__format__(f".{ROUND_DIGITS - 1}e"))
 
 
 def _tree(r: _Reader, links: dict, joints: list[_Joint]) -> tuple[dict[str, _Joint], dict[str, list[_Joint]]]:
@@ -390,7 +445,7 @@ def _carry_fixed(r: _Reader, link: str, frame: int, pose: sp.Matrix, children, o
         if j.type != "fixed":
             r.fail(f"joint {quoted(j.name, 40)}", "moves but is not on the chain to the tip; serial chains only "
                    "(choose another tip, or remove the branch)")
-        child_pose = _then(parent_pose, j.origin)
+        child_pose, _ = _then(parent_pose, None, j)
         carried[j.child] = (frame, child_pose)
         stack.extend((k, child_pose) for k in reversed(children.get(j.child, [])))
 

@@ -20,6 +20,7 @@ import sympy as sp
 
 from derive import cli
 from derive import kinematics as kin
+from derive import quaternion as quat
 from derive.loader import load
 from derive.model import ModelError
 from derive.trig import trig_equal
@@ -371,3 +372,48 @@ def test_emit_identification_and_derivatives_of_a_urdf_robot(tmp_path):
             assert np.allclose(dqd(q, v, a)[:, k], (tau(q, v + e, a) - tau(q, v - e, a)).ravel() / (2 * h),
                                rtol=1e-6, atol=1e-6)
         assert np.allclose(Jdot(q, v), (J(q + h * v) - J(q - h * v)) / (2 * h), rtol=1e-6, atol=1e-6)
+
+
+def test_rows_of_fixed_joints_with_generic_rpy_fold_in_linear_time(tmp_path):
+    """Fixed joints whose rpy are no multiples of pi/2 compose exactly to exponentially large
+    expressions; where two such rotations meet they are rounded to an exactly orthonormal
+    rational rotation.  The folded home pose agrees with numpy's product of the transforms,
+    and 40 fixed joints take about as long per joint as 10."""
+    import time
+
+    rng = np.random.default_rng(3)
+
+    def rot(r, p, y):
+        cr, sr, cp, sp_, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+        Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+        Ry = np.array([[cp, 0, sp_], [0, 1, 0], [-sp_, 0, cp]])
+        Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+        return Rz @ Ry @ Rx
+
+    seconds = {}
+    for n in (10, 40):
+        origins = [(rng.uniform(-1, 1, 3).round(3), rng.uniform(-3, 3, 3).round(3)) for _ in range(n + 1)]
+        body = "".join(f'<link name="l{i}"/>' for i in range(n + 2))
+        for i, (xyz, rpy) in enumerate(origins):
+            kind = "fixed" if i < n else "revolute"
+            body += (f'<joint name="f{i}" type="{kind}"><parent link="l{i}"/><child link="l{i + 1}"/>'
+                     f'<origin xyz="{" ".join(map(str, xyz))}" rpy="{" ".join(map(str, rpy))}"/>'
+                     '<axis xyz="0 0 1"/></joint>')
+        path = _write(tmp_path, f'<robot name="fold">{body}</robot>', f"fold{n}.urdf")
+        start = time.perf_counter()
+        chain = load_urdf(path)
+        seconds[n] = time.perf_counter() - start
+        want = np.eye(4)
+        for xyz, rpy in origins:
+            T = np.eye(4)
+            T[:3, :3], T[:3, 3] = rot(*rpy), xyz
+            want = want @ T
+        local = chain.model.joints[0].local
+        R = np.array(local.rotation.evalf(20).tolist(), float)
+        assert np.abs(R - want[:3, :3]).max() < 1e-13 and np.abs(R @ R.T - np.eye(3)).max() < 1e-15
+        assert np.abs(np.array(local.xyz.evalf(20).tolist(), float).ravel() - want[:3, 3]).max() < 1e-13
+        # rounded fold (rationals) times the moving joint's own exact rotation: small, whatever n
+        assert sp.count_ops(local.rotation) < 600, sp.count_ops(local.rotation)
+        R_q = np.array(quat.to_matrix(local.quaternion).evalf(20).tolist(), float)
+        assert np.abs(R_q - R).max() < 1e-15  # the quaternion is that of the rounded rotation
+    assert seconds[40] < 8 * seconds[10] + 2, seconds
