@@ -136,7 +136,7 @@ def cmd_models() -> int:
 def cmd_show(ref: str) -> int:
     m = robot_model(ref)
     # names, title and paths are the file's text: escaped (a URDF name may hold a newline or ESC)
-    print(f"{m.id}: {clipped(m.title, 200)}\n  source: {clipped(m.source, 300)}\n  file: {clipped(m.path, 300)}")
+    print(f"{m.id}: {one_line(m.title)}\n  source: {one_line(m.source)}\n  file: {clipped(m.path, 300)}")
     print(f"  parameters: {', '.join(s.name for s in m.parameters) or '(none)'}")
     if m.values:
         print("  values: " + ", ".join(f"{s.name}={v}" for s, v in m.values))

@@ -92,6 +92,9 @@ class NumberText:
 
     text: str
 
+    def __repr__(self) -> str:
+        return self.text
+
 
 def symbol(name: str) -> sp.Symbol:
     """The project's one symbol factory: a real SymPy symbol with a checked name."""

@@ -28,7 +28,7 @@ import sympy as sp
 from . import geometry as g
 from . import quaternion as quat
 from .expr import ExpressionError, NumberText, parse_expression, symbol
-from .messages import clipped, quoted, shown
+from .messages import clipped, one_line, quoted, shown
 from .model import (DH_CONVENTIONS, JOINT_TYPES, REVOLUTE, BaseForm, DHForm, Joint, Link,
                     LocalForm, Matrix, Model, ModelError, Motor, axis_lines_agree, dh_home,
                     home_frames, local_from_base, vanishes)
@@ -276,7 +276,8 @@ class _Reader:
         self.unique([r["link"].name for r in raw], "link.name", "link")
         tool = self.tool(data.get("tool"))
         joints, tool = self.chain(raw, tool)
-        title, source = (self.string(data[k], k) if k in data else default
+        # shown in summaries and written into reports: one printable line
+        title, source = (one_line(self.string(data[k], k), 300) if k in data else default
                          for k, default in (("title", model_id), ("source", "")))
         return Model(id=model_id, title=title, source=source,
                      path=self.path, joints=tuple(joints), parameters=tuple(parameters),

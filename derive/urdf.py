@@ -39,7 +39,7 @@ from . import geometry as g
 from . import quaternion as quat
 from .expr import ExpressionError, parse_number, symbol
 from .loader import MAX_DOF, MAX_FILE_BYTES, _psd, identifier_from, read_model_file
-from .messages import listing, quoted, shown
+from .messages import listing, one_line, quoted, shown
 from .model import BaseForm, Joint, Link, LocalForm, Matrix, Model, ModelError, home_frames
 
 __all__ = ["load_urdf", "UrdfChain", "link_poses"]
@@ -315,8 +315,9 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
                                   lf, base_form, None, link, None, ("local",)))
     robot_name = root.get("name") or path.stem
     tool = carried[tip][1]
-    model = Model(id=model_id or identifier_from(robot_name), title=robot_name,
-                  source=f"URDF {path.name}, {base} -> {tip}", path=str(path), joints=tuple(model_joints),
+    # title and source are shown in summaries and written into reports: one printable line each
+    model = Model(id=model_id or identifier_from(robot_name), title=one_line(robot_name, 300),
+                  source=one_line(f"URDF {path.name}, {base} -> {tip}", 300), path=str(path), joints=tuple(model_joints),
                   parameters=(), values=(), gravity=Matrix(GRAVITY), tool=Matrix(tool))
     return UrdfChain(model, dict(carried), robot_name)
 

@@ -189,6 +189,8 @@ CASES = [
          _accept_id("robot_7_dof_arm")),
     Case("urdf-joint-name-control-characters", {"r.urdf": urdf(joint="elbow&#10;&#9;j")}, ["show", "r.urdf"], None,
          _accept_show("1. elbow\\n\\tj (revolute")),
+    Case("urdf-robot-name-tab-in-report", {"r.urdf": urdf(robot="left&#9;arm")}, ["base-parameters", "r.urdf"], None,
+         _accept_show("# Base parameters of left_arm: left\\tarm")),
     # numbers
     Case("toml-1e399", {"m.toml": toml(xyz="1e399")}, ["show", "m.toml"],
          "joints[0] (j1).local.xyz[0]: number 1E+399", fresh=True),
