@@ -220,7 +220,7 @@ def cmd_generate(out: Path) -> int:
     from .generate import generate
 
     files = generate(out, progress=lambda msg: print(f"derive: {msg}", file=sys.stderr))
-    print(f"derive: wrote {len(files)} files to {out}", file=sys.stderr)
+    print(f"derive: wrote {len(files)} files to {clipped(out, 200)}", file=sys.stderr)
     return 0
 
 
@@ -277,7 +277,7 @@ def cmd_emit(args) -> int:
         from .base_parameters import markdown
         files["base_parameters.md"] = markdown(model)
     write_tree(files, args.out)
-    say(f"wrote {len(files)} files to {args.out}")
+    say(f"wrote {len(files)} files to {clipped(args.out, 200)}")
     return 0
 
 

@@ -7,7 +7,7 @@ names the file and the field.
 
 Input is bounded: a model file (TOML or URDF) is read only if it is a regular
 file after following symlinks (not a FIFO, device, socket or folder) of at
-most ``MAX_FILE_BYTES``; numbers are bounded as :mod:`derive.expr` says; a
+most ``MAX_TOML_BYTES`` (TOML) or ``MAX_FILE_BYTES`` (URDF); numbers are bounded as :mod:`derive.expr` says; a
 model id must match ``ID_PATTERN``.
 """
 
@@ -33,7 +33,10 @@ from .model import (DH_CONVENTIONS, JOINT_TYPES, REVOLUTE, BaseForm, DHForm, Joi
                     LocalForm, Matrix, Model, ModelError, Motor, axis_lines_agree, dh_home,
                     home_frames, local_from_base, vanishes)
 
-MAX_FILE_BYTES = 4 * 1024 * 1024
+MAX_FILE_BYTES = 4 * 1024 * 1024  # URDF files, which real robots fill with visual and collision data
+# TOML model files: tomllib reads a few hundred kB/s of tiny items (a 4 MiB array of zeros takes
+# half a minute), and a real model file is a few kB
+MAX_TOML_BYTES = 1024 * 1024
 MAX_DOF = 64
 MAX_ID = 48
 MAX_NAMES = 1000  # parameters, and named values: far beyond any robot's
@@ -159,15 +162,15 @@ def load(ref: str | Path) -> Model:
 def load_model(path: str | Path) -> Model:
     """A model file (TOML) by path; see :func:`read_model_file` for what is refused."""
     try:
-        text = read_model_file(path).decode("utf-8")
+        text = read_model_file(path, MAX_TOML_BYTES).decode("utf-8")
     except UnicodeDecodeError:
         raise ModelError(str(path), "", "file is not UTF-8 text") from None
     return load_model_text(text, str(path))
 
 
 def load_model_text(text: str, path: str = "<string>") -> Model:
-    if len(text.encode("utf-8", "surrogatepass")) > MAX_FILE_BYTES:
-        raise ModelError(path, "", f"text is over the {MAX_FILE_BYTES}-byte limit")
+    if len(text.encode("utf-8", "surrogatepass")) > MAX_TOML_BYTES:
+        raise ModelError(path, "", f"text is over the {MAX_TOML_BYTES}-byte limit")
     try:
         # floats stay text (NumberText), so that 1e399 is refused by name, not read as inf
         data = tomllib.loads(text, parse_float=NumberText)

@@ -35,7 +35,7 @@ from typing import Callable
 
 import pytest
 
-from derive.loader import MAX_DOF, MAX_FILE_BYTES, MAX_ID
+from derive.loader import MAX_DOF, MAX_FILE_BYTES, MAX_ID, MAX_TOML_BYTES
 
 ROOT = Path(__file__).resolve().parents[1]
 MEMORY_BYTES = 2 * 1024**3
@@ -222,8 +222,8 @@ CASES = [
     Case("urdf-dev-zero", {"r.urdf": _symlink_to("/dev/zero")}, ["emit", "r.urdf", "--out", "out"],
          "not a regular file (a character device)", fresh=True),
     Case("toml-folder", {"m.toml": _folder}, ["show", "m.toml"], "not a regular file (a folder)"),
-    Case("toml-too-large", {"m.toml": _sparse(MAX_FILE_BYTES + 1, b'id = "x"\n#')}, ["show", "m.toml"],
-         f"over the {MAX_FILE_BYTES}-byte limit"),
+    Case("toml-too-large", {"m.toml": _sparse(MAX_TOML_BYTES + 1, b'id = "x"\n#')}, ["show", "m.toml"],
+         f"over the {MAX_TOML_BYTES}-byte limit"),
     Case("urdf-too-large", {"r.urdf": _sparse(2**30, b"<robot>")}, ["show", "r.urdf"],
          f"over the {MAX_FILE_BYTES}-byte limit"),
     Case("toml-not-utf8", {"m.toml": b'id = "\xff\xfe"\n'}, ["show", "m.toml"], "not UTF-8"),
@@ -256,7 +256,11 @@ CASES = [
     # size
     Case("toml-100000-parameters", {"m.toml": toml(extra="parameters = [" + ", ".join(
         f'"p{i}"' for i in range(100_000)) + "]\n")}, ["show", "m.toml"], "over the limit of 1000"),
-    Case("toml-100000-values", {"m.toml": toml(extra="[values]\n" + "".join(f"v{i} = {i}\n" for i in range(100_000)))},
+    Case("toml-1-mib-array", {"m.toml": toml(extra="gravity = [" + "0," * (MAX_TOML_BYTES // 2 - 1000) + "]\n")},
+         ["show", "m.toml"], "gravity: expected a list of 3 numbers or expressions, got [0, 0, 0"),
+    Case("urdf-4-mib-of-links", {"r.urdf": "<robot>" + '<link name="x"/>' * (MAX_FILE_BYTES // 16 - 10) + "</robot>"},
+         ["show", "r.urdf"], "<link> elements, over the limit of 10000"),
+    Case("toml-50000-values", {"m.toml": toml(extra="[values]\n" + "".join(f"v{i} = {i}\n" for i in range(50_000)))},
          ["show", "m.toml"], "over the limit of 1000"),
 ]
 

@@ -17,7 +17,7 @@ import pytest
 
 from derive import cli
 from derive.expr import ExpressionError, parse_notation
-from derive.loader import MAX_DOF, MAX_FILE_BYTES
+from derive.loader import MAX_DOF, MAX_FILE_BYTES, MAX_TOML_BYTES
 
 ROOT = Path(__file__).resolve().parents[1]
 MARKER = "PWNED_MARKER"
@@ -88,7 +88,7 @@ CASES = [
     ("toml-too-many-dof", "m.toml", 'id = "big"\n' + "".join(
         f'[[joints]]\nname = "j{i}"\ntype = "revolute"\nlocal = {{ axis = [0, 0, 1], xyz = [0, 0, 0], '
         f'rpy = [0, 0, 0] }}\n' for i in range(MAX_DOF + 1)), f"over the limit of {MAX_DOF} degrees of freedom"),
-    ("toml-too-large", "m.toml", 'id = "x"\n#' + "x" * MAX_FILE_BYTES + "\n", "byte limit"),
+    ("toml-too-large", "m.toml", 'id = "x"\n#' + "x" * MAX_TOML_BYTES + "\n", "byte limit"),
     ("dh-injection", "m.toml", 'id = "d"\n[dh_table]\nconvention = "standard"\ncolumns = ["a", "alpha", "d", '
      '"theta"]\nrows = [[1, 0, 0, "__import__(\'os\').getcwd()"]]\n', "dh_table.rows[0][3]"),
     ("urdf-malformed", "r.urdf", "<robot><link name='a'/>", "malformed XML"),

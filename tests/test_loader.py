@@ -17,7 +17,7 @@ import sympy as sp
 from derive import loader
 from derive import quaternion as quat
 from derive.expr import symbol
-from derive.loader import (MAX_DOF, MAX_FILE_BYTES, available_models, load, load_model,
+from derive.loader import (MAX_DOF, MAX_TOML_BYTES, available_models, load, load_model,
                            load_model_text)
 from derive.model import ModelError, home_frames
 
@@ -372,22 +372,22 @@ def test_mixed_dh_conventions_next_to_a_local_form():
 def test_file_larger_than_the_limit(tmp_path):
     path = tmp_path / "big.toml"
     text = two()
-    path.write_text(text + "#" * (MAX_FILE_BYTES - len(text) + 1), encoding="utf-8")
-    assert path.stat().st_size == MAX_FILE_BYTES + 1
+    path.write_text(text + "#" * (MAX_TOML_BYTES - len(text) + 1), encoding="utf-8")
+    assert path.stat().st_size == MAX_TOML_BYTES + 1
     with pytest.raises(ModelError) as info:
         load_model(path)
     assert str(info.value).startswith(f"{path}: ") and "limit" in str(info.value)
 
 
 def test_text_larger_than_the_limit():
-    text = two() + "#" * MAX_FILE_BYTES
+    text = two() + "#" * MAX_TOML_BYTES
     error(text, "", contains="limit")
 
 
 def test_file_at_the_limit_loads(tmp_path):
     path = tmp_path / "full.toml"
     text = two()
-    path.write_text(text + "#" * (MAX_FILE_BYTES - len(text)), encoding="utf-8")
+    path.write_text(text + "#" * (MAX_TOML_BYTES - len(text)), encoding="utf-8")
     assert load_model(path).dof == 2
 
 
