@@ -152,6 +152,8 @@ def parse_number(text: str, where: str = "") -> sp.Rational:
     """One decimal number written in a file (e.g. a URDF attribute) -> exact rational, bounded as above."""
     prefix = f"{where}: " if where else ""
     text = text.strip()
+    if text == "0":  # most numbers of a URDF
+        return sp.Integer(0)
     try:
         if len(text) > MAX_NUMBER_TEXT:  # before Decimal(), which would read a megabyte of digits
             raise _Reject(f"expected a number of at most {MAX_NUMBER_TEXT} characters")

@@ -128,6 +128,8 @@ class _Reader:
         return [self.number(p, f"{where}[{k}]") for k, p in enumerate(parts)]
 
     def angle(self, value: sp.Expr) -> sp.Expr:
+        if value == 0:
+            return value
         k = round(float(value) / (math.pi / 2))
         return k * sp.pi / 2 if abs(float(value) - k * math.pi / 2) < SNAP else value
 
@@ -190,9 +192,10 @@ class _Reader:
         parent, child = element.find("parent"), element.find("child")
         if parent is None or child is None or not parent.get("link") or not child.get("link"):
             self.fail(where, "needs <parent link=...> and <child link=...>")
-        axis = sp.Matrix(self.numbers(element.find("axis").get("xyz") if element.find("axis") is not None
-                                      else None, f"{where}.axis.xyz", default="1 0 0"))
-        if jtype != "fixed":
+        axis = self.numbers(element.find("axis").get("xyz") if element.find("axis") is not None
+                            else None, f"{where}.axis.xyz", default="1 0 0")
+        if jtype != "fixed":  # a fixed joint's axis is checked as numbers only, and not used
+            axis = sp.Matrix(axis)
             n2 = sum(x**2 for x in axis)
             if n2 == 0:
                 self.fail(f"{where}.axis.xyz", "zero-length axis")
@@ -336,14 +339,14 @@ def _then(pose: sp.Matrix, turn: sp.Matrix | None, joint: _Joint) -> tuple[sp.Ma
     out = pose * joint.origin
     q = None if turn is None else turn if joint.quaternion is IDENTITY else \
         joint.quaternion if turn is IDENTITY else sp.ImmutableMatrix(quat.qmul(turn, joint.quaternion))
-    if _irrational(pose) and _irrational(joint.origin):
+    if any(joint.rpy) and _irrational(joint.origin) and _irrational(pose):
         out, rounded = _rounded(out)
         q = None if turn is None else rounded
     return out, q
 
 
 def _irrational(T: sp.Matrix) -> bool:
-    return not all(x.is_Rational for x in T[:3, :3])
+    return not all(T[i, k].is_Rational for i in range(3) for k in range(3))
 
 
 ROUND_DIGITS = 30

@@ -41,7 +41,12 @@ ROOT = Path(__file__).resolve().parents[1]
 MEMORY_BYTES = 2 * 1024**3
 CPU_SECONDS = 60
 WALL_SECONDS = 60  # per case; the worst case measured takes a few seconds
-CONTROL = {chr(c) for c in range(32) if chr(c) not in "\n"} | {"\x7f"}
+
+
+def raw_controls(text: str) -> list[str]:
+    """Characters that must not reach a terminal raw: controls (but the line break), bidi
+    overrides, lone surrogates: whatever str.isprintable() refuses."""
+    return sorted({c for c in text if c != "\n" and not c.isprintable()})
 
 
 # --- model texts -------------------------------------------------------------------
@@ -173,6 +178,8 @@ CASES = [
          names_file=False, fresh=True),
     Case("joint-name-escape-in-error", {"m.toml": toml(name='"j\\u001b[2J\\n"', mass='"m9"')}, ["show", "m.toml"],
          "joints[0] (j\\x1b[2J\\n).link.mass"),
+    Case("joint-name-bidi-override", {"m.toml": toml(name='"j\\u202eevil"', mass='"m9"')}, ["show", "m.toml"],
+         "joints[0] (j\\u202eevil).link.mass"),
     Case("joint-name-huge-in-error", {"r.urdf": urdf(joint="J" * 100_000, jtype="screw")}, ["show", "r.urdf"],
          "unknown joint type 'screw'"),
     Case("symbol-name-too-long", {"m.toml": toml(extra=f'parameters = ["{"L" * 49}"]\n')}, ["show", "m.toml"],
@@ -388,7 +395,7 @@ def test_hostile_case(results, case_id):
     r = case.result
     assert r["seconds"] < WALL_SECONDS, f"{case_id}: took {r['seconds']:.1f} s"
     for stream in (r["stdout"], r["stderr"]):
-        raw = sorted({c for c in stream if c in CONTROL})
+        raw = raw_controls(stream)
         assert not raw, f"{case_id}: raw control characters {raw!r} in the output"
     assert "Traceback" not in r["stderr"], r["stderr"][-2000:]
     if case.error is None:
