@@ -336,13 +336,13 @@ def _then(pose: sp.Matrix, turn: sp.Matrix | None, joint: _Joint) -> tuple[sp.Ma
     translation to 30 significant digits: far below double precision, and the next
     fold starts from rationals again.
     """
-    out = pose * joint.origin
+    if any(joint.rpy) and _irrational(joint.origin) and _irrational(pose):
+        # the exact product is never built: multiplied in 40-digit floats, then rounded
+        out, rounded = _rounded(pose.evalf(40) * joint.origin.evalf(40))
+        return out, None if turn is None else rounded
     q = None if turn is None else turn if joint.quaternion is IDENTITY else \
         joint.quaternion if turn is IDENTITY else sp.ImmutableMatrix(quat.qmul(turn, joint.quaternion))
-    if any(joint.rpy) and _irrational(joint.origin) and _irrational(pose):
-        out, rounded = _rounded(out)
-        q = None if turn is None else rounded
-    return out, q
+    return pose * joint.origin, q
 
 
 def _irrational(T: sp.Matrix) -> bool:

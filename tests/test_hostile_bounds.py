@@ -116,6 +116,18 @@ def _fifo(path: Path):
     os.mkfifo(path)
 
 
+def _socket(path: Path):
+    import socket
+
+    here = os.getcwd()
+    os.chdir(path.parent)  # a relative name: socket paths are limited to 108 bytes
+    try:
+        with socket.socket(socket.AF_UNIX) as s:  # the file stays after the socket is closed
+            s.bind(path.name)
+    finally:
+        os.chdir(here)
+
+
 def _symlink_to(target: str):
     return lambda path: path.symlink_to(target)
 
@@ -228,6 +240,7 @@ CASES = [
          "not a regular file (a character device)"),
     Case("urdf-dev-zero", {"r.urdf": _symlink_to("/dev/zero")}, ["emit", "r.urdf", "--out", "out"],
          "not a regular file (a character device)", fresh=True),
+    Case("urdf-socket", {"r.urdf": _socket}, ["show", "r.urdf"], "not a regular file (a socket)"),
     Case("toml-folder", {"m.toml": _folder}, ["show", "m.toml"], "not a regular file (a folder)"),
     Case("toml-too-large", {"m.toml": _sparse(MAX_TOML_BYTES + 1, b'id = "x"\n#')}, ["show", "m.toml"],
          f"over the {MAX_TOML_BYTES}-byte limit"),
