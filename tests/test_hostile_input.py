@@ -17,7 +17,7 @@ import pytest
 
 from derive import cli
 from derive.expr import ExpressionError, parse_notation
-from derive.loader import MAX_DOF, MAX_FILE_BYTES
+from derive.loader import MAX_DOF, MAX_FILE_BYTES, MAX_TOML_BYTES
 
 ROOT = Path(__file__).resolve().parents[1]
 MARKER = "PWNED_MARKER"
@@ -88,7 +88,7 @@ CASES = [
     ("toml-too-many-dof", "m.toml", 'id = "big"\n' + "".join(
         f'[[joints]]\nname = "j{i}"\ntype = "revolute"\nlocal = {{ axis = [0, 0, 1], xyz = [0, 0, 0], '
         f'rpy = [0, 0, 0] }}\n' for i in range(MAX_DOF + 1)), f"over the limit of {MAX_DOF} degrees of freedom"),
-    ("toml-too-large", "m.toml", 'id = "x"\n#' + "x" * MAX_FILE_BYTES + "\n", "byte limit"),
+    ("toml-too-large", "m.toml", 'id = "x"\n#' + "x" * MAX_TOML_BYTES + "\n", "byte limit"),
     ("dh-injection", "m.toml", 'id = "d"\n[dh_table]\nconvention = "standard"\ncolumns = ["a", "alpha", "d", '
      '"theta"]\nrows = [[1, 0, 0, "__import__(\'os\').getcwd()"]]\n', "dh_table.rows[0][3]"),
     ("urdf-malformed", "r.urdf", "<robot><link name='a'/>", "malformed XML"),
@@ -105,7 +105,7 @@ CASES = [
                                                  '<parent link="b"/><child link="c"/></joint>'),
      "joint 'j': defined twice"),
     ("urdf-closed-loop", "r.urdf", urdf(extra='<joint name="k" type="revolute"><parent link="b"/>'
-                                             '<child link="a"/></joint>'), "one root link"),
+                                             '<child link="a"/></joint>'), "form a closed loop"),
     ("urdf-billion-laughs", "r.urdf", '<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaaaaaaaa">'
      + "".join(f'<!ENTITY {chr(98 + k)} "{("&" + chr(97 + k) + ";") * 10}">' for k in range(8))
      + ']><robot name="&i;"/>', "entities and DTDs are not allowed"),
