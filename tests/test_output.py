@@ -266,15 +266,17 @@ def test_make_derive_killed_at_random_moments_leaves_old_or_new_tree(tmp_path):
     assert tree_a != tree_b and len(tree_a) == len(tree_b) > 100
     trees = {"A": tree_a, "B": tree_b}
     rng = random.Random(16)
-    current, seen = "B", []
+    current, seen, reach = "B", [], window
     for k in range(24):
         tag = "A" if current == "B" else "B"
-        run(tag, kill_after=rng.uniform(0.0, window))
+        run(tag, kill_after=rng.uniform(0.0, reach))
         now = snapshot(out)
         state = next((name for name, tree in trees.items() if now == tree), None)
         assert state is not None, f"kill {k}: generated/ is neither the old nor the new tree"
         seen.append(state != current)
         current = state
+        if not any(seen[-3:]) and len(seen) >= 3:
+            reach *= 1.5  # a loaded machine writes slower than the timed run did: reach further
     run("A")  # a complete run after the kills: clean tree, nothing left beside it
     assert snapshot(out) == tree_a
     assert sorted(p.name for p in tmp_path.iterdir()) == ["generated", "writer.py"]
