@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 
 from .ir import Function
-from .names import CodeNames, allocate, header_guard, shown
+from .names import CodeNames, allocate, casadi_name, header_guard, shown
 from .passes import Lowered, lower
 from .printers.base import UnprintableError
 from .printers.c import CPrinter
@@ -154,7 +154,7 @@ def emit_casadi(low: Lowered, names: CodeNames | None = None) -> str:
                   lines=lines, inputs=", ".join(i.name for i in fn.inputs), outputs=", ".join(outputs),
                   dense_outputs=", ".join(f"casadi.densify({n})" for n in outputs),
                   input_names=", ".join(f'"{i.name}"' for i in fn.inputs),
-                  output_names=", ".join(f'"{n}"' for n in outputs))
+                  output_names=", ".join(f'"{n}"' for n in outputs), casadi_name=casadi_name(fn.name))
 
 
 def emit_all(functions: list[Function], progress=lambda _: None, prefix: str = "generated/") -> dict[str, str]:
@@ -185,7 +185,7 @@ def emit_all(functions: list[Function], progress=lambda _: None, prefix: str = "
             "ops": low.ops,
             "c": {"header": f"{prefix}{h}", "source": f"{prefix}{c}", "symbol": fn.name},
             "matlab": {"file": f"{prefix}{m}", "function": fn.name},
-            "casadi": {"module": f"{prefix}{py}", "attribute": fn.name},
+            "casadi": {"module": f"{prefix}{py}", "attribute": fn.name, "function": casadi_name(fn.name)},
         })
     files["manifest.json"] = json.dumps({"version": 1, "functions": manifest}, indent=2) + "\n"
     return files

@@ -107,6 +107,14 @@ def internal_symbols(stem: str):
         k += 1
 
 
+def casadi_name(function_name: str) -> str:
+    """The display name of the casadi.Function: CasADi wants a letter first and no ``__``
+    (its generated C is named after it); the module attribute keeps the function's own name."""
+    if re.fullmatch(r"[A-Za-z][A-Za-z0-9]*(?:_[A-Za-z0-9]+)*_?", function_name):
+        return function_name
+    return sanitise(function_name)
+
+
 def header_guard(function_name: str) -> str:
     """The include guard of a function's C header (a macro: no local may be named like it)."""
     return f"DERIVE_{function_name.upper()}_H"

@@ -4,7 +4,7 @@ Octave and CasADi; the namer's rules; printers that refuse what they cannot prin
 
 The twins are one geometry written twice: the hostile one calls its parameters,
 joint variables, joints and links ``x0``, ``t0``, ``_cse0``, ``tau1``, ``XX1``,
-``q``, ``int``, ``end``, ``M_PI``, ``i``, ``casadi``, ``hostile_tau``, ... ; the
+``q``, ``int``, ``end``, ``M_PI``, ``i``, ``casadi``, ``_Hostile__id_tau``, ... ; the
 plain one ``a1``, ``q1``, ... .  Both go through ``python -m derive emit``.
 """
 
@@ -27,7 +27,7 @@ from hypothesis import strategies as st
 
 from derive.emit import emit_all
 from derive.ir import Function, Input, Output
-from derive.names import IDENTIFIER, RESERVED, allocate, internal_symbol, sanitise
+from derive.names import IDENTIFIER, RESERVED, allocate, internal_symbol, portable, sanitise
 from derive.printers.base import UnprintableError
 from derive.printers.c import CPrinter
 from derive.printers.casadi import CasadiPrinter
@@ -46,9 +46,10 @@ POINTS = 12
 HOSTILE_PARAMETERS = [
     "x0", "x3", "t0", "t_0", "t1", "_cse0", "_fac0", "XX1", "MA1", "IA1", "tau3", "p", "T", "M", "C", "g",
     "J", "Y", "f", "dtau_dq", "valid", "int", "int_", "double", "end", "function", "const", "new", "M_PI", "HUGE_VAL",
-    "NAN", "y1", "i", "j", "e", "eps", "Inf", "casadi", "float", "zeros", "hostile_tau", "DERIVE_HOSTILE_TAU_H",
+    "NAN", "y1", "i", "j", "e", "eps", "Inf", "casadi", "float", "zeros", "_Hostile__id_tau", "DERIVE__HOSTILE__ID_TAU_H",
 ]
 # (q, qd, qdd) of each joint: the other arrays' names and the applied torques of forward dynamics
+HOSTILE_ID = "_Hostile__id"
 HOSTILE_JOINT_VARIABLES = [("tau1", "qdd", "x1"), ("q", "tau", "t2"), ("x", "qd", "tau2")]
 HOSTILE_FRAMES = [("int", "M_PI"), ("double", "casadi"), ("end", "function")]  # (joint name, link name)
 
@@ -94,10 +95,12 @@ def twins(tmp_path_factory):
     """{"hostile": (folder, manifest by quantity), "plain": ...}, both emitted through the CLI."""
     work = tmp_path_factory.mktemp("twins")
     runs = {}
-    for name, spec in (("hostile", (HOSTILE_PARAMETERS, HOSTILE_JOINT_VARIABLES, HOSTILE_FRAMES)),
-                       ("plain", _plain())):
+    # the hostile id starts with an underscore and holds a double one, as ids may
+    for name, model_id, spec in (("hostile", HOSTILE_ID, (HOSTILE_PARAMETERS, HOSTILE_JOINT_VARIABLES,
+                                                          HOSTILE_FRAMES)),
+                                 ("plain", "plain", _plain())):
         model = work / f"{name}.toml"
-        model.write_text(_model(name, *spec))
+        model.write_text(_model(model_id, *spec))
         runs[name] = (work / name, _emit(model, work / name))
     out = {}
     for name, (folder, run) in runs.items():
@@ -135,15 +138,17 @@ def test_every_hostile_name_is_an_input_and_the_manifest_maps_it(twins):
         seen = set()  # forward dynamics' applied torques tau1, tau2 come after the user's joint variables
         for user, name in zip((s for i in e["inputs"] for s in i["symbols"]), code):
             assert IDENTIFIER.match(name) and name not in RESERVED and name not in fixed, (e["name"], user, name)
-            if IDENTIFIER.match(user) and user not in RESERVED | fixed | seen:
+            if portable(user) and user not in fixed | seen:
                 assert name == user, (e["name"], user, name)  # a usable name is kept
             seen.add(user)
     names = {k: v for i in tau["inputs"] for k, v in i["code_names"].items()}
     # the rules on a few names: keyword -> name_, and the next number when name_ is a user's own
     assert (names["int"], names["int_"], names["end"], names["M_PI"], names["i"]) == ("int_2", "int_", "end_",
                                                                                        "M_PI_", "i_")
-    assert (names["_cse0"], names["q"], names["tau"], names["hostile_tau"]) == ("cse0", "q_", "tau_", "hostile_tau_")
-    assert names["DERIVE_HOSTILE_TAU_H"] == "DERIVE_HOSTILE_TAU_H_"  # the header guard is a macro
+    assert (names["_cse0"], names["q"], names["tau"]) == ("cse0", "q_", "tau_")
+    # the function's own name and its header guard, both with '__' (not portable): sanitised
+    assert (names["_Hostile__id_tau"], names["DERIVE__HOSTILE__ID_TAU_H"]) == ("Hostile_id_tau",
+                                                                              "DERIVE_HOSTILE_ID_TAU_H")
     assert names["x0"] == "x0" and names["t0"] == "t0"  # kept: the temporaries move out of their way
     source = (twins["hostile"][0] / tau["c"]["source"]).read_text()
     assert "const double t0 = p[" in source and re.search(r"const double tt0 = ", source)  # t0 and t_0 taken
