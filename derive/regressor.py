@@ -35,8 +35,17 @@ def motor_symbols(model: Model) -> tuple[sp.Symbol, ...]:
 
 
 def parameter_symbols(model: Model) -> tuple[sp.Symbol, ...]:
-    """π, in the order of Y's columns."""
-    return inertial_symbols(model, NAMES) + motor_symbols(model)
+    """π, in the order of Y's columns: Khalil's names, except that a name the model already
+    uses (a length called ``XX1``) takes the suffix ``_pi``, so that π and the model's own
+    symbols never merge in a formula."""
+    taken = {s.name for s in model.parameters + model.q + model.qd + model.qdd} | {s.name for s, _ in model.values}
+    out = []
+    for s in inertial_symbols(model, NAMES) + motor_symbols(model):
+        name = s.name
+        while name in taken:
+            name += "_pi"
+        out.append(s if name == s.name else sp.Symbol(name, real=True))
+    return tuple(out)
 
 
 def parametrised(model: Model, symbols=None) -> tuple[Model, tuple[sp.Symbol, ...], dict]:
@@ -47,7 +56,7 @@ def parametrised(model: Model, symbols=None) -> tuple[Model, tuple[sp.Symbol, ..
     """
     pi = parameter_symbols(model) if symbols is None else tuple(symbols)
     inertial, motors = pi[:len(NAMES) * model.dof], iter(pi[len(NAMES) * model.dof:])
-    sym = symbolic_inertia(model, NAMES, None if symbols is None else inertial)
+    sym = symbolic_inertia(model, NAMES, inertial)
     values = dict(numeric(sym, keep=inertial).values)
     joints = []
     for joint in sym.joints:
