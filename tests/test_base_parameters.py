@@ -53,6 +53,35 @@ def test_grouping_is_an_identity_and_base_regressor_gives_tau(model_id):
     assert Yb.shape[1] == bp.count and not (Yb.free_symbols & set(pi))
 
 
+KHALIL_NAMED_LENGTH = """id = "xx"
+parameters = ["XX1", "M2"]
+gravity = [0, 0, -9.81]
+[[joints]]
+name = "j1"
+type = "revolute"
+local = { axis = [0, 0, 1], xyz = [0, 0, 0] }
+link = { name = "l1", mass = 2, com = ["XX1", 0, 0], inertia = { ixx = 1, iyy = 1, izz = 1 } }
+[[joints]]
+name = "j2"
+type = "revolute"
+local = { axis = [0, 1, 0], xyz = ["XX1", 0, 0] }
+link = { name = "l2", mass = "M2", com = [0.3, 0, 0], inertia = { ixx = 1, iyy = 2, izz = 2 } }
+"""
+
+
+def test_a_model_symbol_named_like_a_standard_parameter_stays_apart():
+    """A length called XX1 and a mass called M2: π takes XX1_pi, M2_pi, and every identity still holds."""
+    model = load_model_text(KHALIL_NAMED_LENGTH, "xx.toml")
+    Y, pi = regressor(model)
+    assert {"XX1_pi", "M2_pi"} <= {p.name for p in pi} and not set(pi) & set(model.parameters)
+    Yb, bp = base_regressor(model)
+    assert trig_equal(Y * sp.Matrix(pi), Yb * sp.Matrix(bp.formulas))
+    _, _, values = parametrised(model)
+    beta = bp.values(values)
+    assert trig_equal(Yb * sp.Matrix([beta[b] for b in bp.base]), dyn.tau(model))
+    assert "XX1**2*M2_pi" in markdown(model)  # the length squared times link 2's mass, kept apart
+
+
 def test_thesis_arm_groups_as_in_the_textbooks():
     """The planar 2R arm has 6 base parameters: the second link's mass moves into link 1 at L1
     (Khalil & Dombre's regrouping of M2 into ZZ1 and MX1)."""
