@@ -163,22 +163,83 @@ class Model:
         return dict(self.values)
 
 
+# Exact constants that no longer simplify (cos(3/10), radicals of normalised axes) grow with
+# every product along a chain: a tree of 3^n nodes after n joints, and every SymPy operation
+# on a number that large evaluates it numerically.  A product whose entries pass this many
+# nodes continues in floating point of FLOAT_DIGITS digits, far beyond double precision.
+EXACT_NODES = 200
+FLOAT_DIGITS = 30
+# Two floating-point results agree when they differ by less than this (30-digit arithmetic on
+# metre-scale data leaves differences near 1e-28; a real disagreement is at least 1e-16).
+FLOAT_TOLERANCE = sp.Float("1e-20")
+
+
+def tree_size(expr, memo: dict | None = None) -> int:
+    """Number of nodes of ``expr`` written out as a tree, counted over its shared subtrees
+    (time linear in the number of distinct subexpressions, however large the tree)."""
+    memo = {} if memo is None else memo
+    stack = [sp.sympify(expr)]
+    while stack:
+        e = stack[-1]
+        if e in memo:
+            stack.pop()
+            continue
+        pending = [a for a in e.args if a not in memo]
+        if pending:
+            stack.extend(pending)
+            continue
+        memo[e] = 1 + sum(memo[a] for a in e.args)
+        stack.pop()
+    return memo[sp.sympify(expr)]
+
+
+def _floating(M: sp.Matrix) -> sp.Matrix:
+    return M.applyfunc(lambda e: sp.expand(sp.sympify(e).evalf(FLOAT_DIGITS)))
+
+
+def compose(A, B) -> sp.Matrix:
+    """A·B of two constant transforms (home poses): exact while the entries stay small, else
+    (and from then on, once A holds floating-point numbers) in FLOAT_DIGITS-digit floating point."""
+    A, B = sp.Matrix(A), sp.Matrix(B)
+    if A.has(sp.Float):
+        return _floating(A * _floating(B))
+    P = A * B
+    memo: dict = {}
+    if all(tree_size(e, memo) <= EXACT_NODES for e in P):
+        return P
+    return _floating(P)
+
+
 def vanishes(expr) -> bool:
-    """Exact test that an expression (or matrix) is zero for all parameter values."""
+    """Test that an expression (or matrix) is zero for all parameter values.
+
+    Exact for exact expressions; one that holds floating-point numbers (see :func:`compose`)
+    vanishes when every coefficient, in every monomial of its symbols, is below FLOAT_TOLERANCE.
+    """
     entries = list(expr) if isinstance(expr, sp.MatrixBase) else [expr]
     if all(sp.expand(e) == 0 for e in entries):
         return True
+    if any(sp.sympify(e).has(sp.Float) for e in entries):
+        return all(_negligible(e) for e in entries)
     try:
         return trig_is_zero(sp.Matrix(entries))
     except (ValueError, sp.PolynomialError):
         return False
 
 
+def _negligible(e) -> bool:
+    e = sp.expand(sp.sympify(e).evalf(FLOAT_DIGITS))
+    for coeff in e.as_coefficients_dict().values():
+        if not coeff.is_number or abs(coeff) >= FLOAT_TOLERANCE:
+            return False
+    return True
+
+
 def home_frames(locals_: tuple[LocalForm, ...]) -> list[sp.Matrix]:
     """Pose of every joint frame in the base frame at the home pose (H_1 … H_n)."""
     frames, H = [], sp.eye(4)
     for lf in locals_:
-        H = H * lf.home
+        H = compose(H, lf.home)
         frames.append(H)
     return frames
 
@@ -204,6 +265,8 @@ def dh_home(dh: DHForm) -> tuple[sp.Matrix, sp.Matrix]:
 
 def axis_lines_agree(axis_a, point_a, axis_b, point_b, revolute: bool) -> bool:
     """Same directed axis, and for a revolute joint the same line."""
+    if axis_a is axis_b and point_a is point_b:  # a form derived from the other one
+        return True
     axis_a, axis_b = sp.Matrix(axis_a), sp.Matrix(axis_b)
     if not vanishes(axis_a - axis_b):
         return False
