@@ -19,7 +19,7 @@ from . import kinematics as kin
 from .expr import ExpressionError, parse_expression
 from .loader import available_models, load
 from .model import Model, ModelError, numeric
-from .notation import matrix_entries, thesis_text
+from .notation import matrix_entries, step_entries, thesis_text
 
 EXIT_USAGE = 2
 METHODS = ("Ke", "Kl", "Kq", "fk", "dh", "poe")
@@ -104,15 +104,24 @@ def split_top_level(text: str) -> list[str]:
     return items
 
 
-def _print_matrix(name: str, M, model: Model, notation: str, subs) -> None:
+def _print_matrix(name: str, M, model: Model, notation: str, subs, steps=()) -> None:
+    """``steps``: named intermediate values (a large chain's recorded products), printed first."""
     M = sp.Matrix(M).subs(subs)
+    steps = [(s, e.subs(subs)) for s, e in steps]
     if subs:
         M = M.applyfunc(sp.simplify)
     print(f"{name}:")
-    for label, text in (matrix_entries(name, M, model) if notation == "thesis"
-                        else [(f"{name}({i + 1},{j + 1})", sp.sstr(M[i, j]))
-                              for i in range(M.rows) for j in range(M.cols)]):
+    for label, text in (step_entries(steps, model) + matrix_entries(name, M, model) if notation == "thesis"
+                        else [(s.name, sp.sstr(e)) for s, e in steps]
+                        + [(f"{name}({i + 1},{j + 1})", sp.sstr(M[i, j]))
+                           for i in range(M.rows) for j in range(M.cols)]):
         print(f"  {label} = {text}")
+
+
+def _print_structured(name: str, build, model: Model, notation: str, subs) -> None:
+    """A chain's matrix in closed form, or as its recorded steps when the closed form is large."""
+    M, steps = kin.structured(build, model)
+    _print_matrix(name, M, model, notation, subs, steps)
 
 
 def cmd_models() -> int:
@@ -142,16 +151,16 @@ def cmd_fk(args) -> int:
     methods = METHODS if args.method == "all" else (args.method,)
     for method in methods:
         if method == "Ke":
-            _print_matrix("Ke", kin.Ke(m), m, args.notation, subs)
+            _print_structured("Ke", kin.Ke, m, args.notation, subs)
         elif method == "Kl":
-            _print_matrix("KL", kin.Kl(m), m, args.notation, subs)
+            _print_structured("KL", kin.Kl, m, args.notation, subs)
         elif method == "fk":
-            _print_matrix("T", kin.fk(m), m, args.notation, subs)
+            _print_structured("T", kin.fk, m, args.notation, subs)
         elif method == "poe":
-            _print_matrix("POE", kin.poe_space(m), m, args.notation, subs)
+            _print_structured("POE", kin.poe_space, m, args.notation, subs)
         elif method == "dh":
             if all(j.dh is not None for j in m.joints):
-                _print_matrix("DH", kin.dh_fk(m), m, args.notation, subs)
+                _print_structured("DH", kin.dh_fk, m, args.notation, subs)
             elif args.method == "dh":
                 raise UsageError(f"{m.path}: model {m.id} has no DH table")
         elif method == "Kq":
@@ -162,8 +171,12 @@ def cmd_fk(args) -> int:
                 point = [parse_expression(t, allow_unknown=True, where="--point") for t in names]
             except ExpressionError as exc:
                 raise UsageError(str(exc)) from None
-            p, total = kin.Kq(m, point)
+            (p, total), steps = kin.structured(kin.Kq, m, point)
             show = (lambda e: thesis_text(e, m)) if args.notation == "thesis" else sp.sstr
+            if steps:
+                print("Kq: intermediate values:")
+            for s, e in steps:
+                print(f"  {s} = {show(e.subs(subs)) if subs else show(e)}")
             print(f"Kq: point ({', '.join(map(str, point))}) of the last frame, in the base frame:")
             for axis, e in zip("xyz", p):
                 e = sp.simplify(e.subs(subs)) if subs else e

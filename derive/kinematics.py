@@ -14,7 +14,11 @@
 - :func:`dh_fk` (standard or modified DH) and the products of exponentials
   :func:`poe_space` (Murray–Li–Sastry) and :func:`poe_local` (thesis 2.3.1 (9)).
 
-All functions are pure: a model in, SymPy matrices out.
+All functions are pure: a model in, SymPy matrices out.  Written out in closed form, a
+chain's pose is a tree that triples with every joint; with a ``program``
+(:class:`derive.program.Program`) the products are recorded step by step instead
+(the running product named after each joint), so the cost grows polynomially in
+the number of joints.  :func:`structured` picks the closed form while it is small.
 """
 
 from __future__ import annotations
@@ -26,15 +30,57 @@ import sympy as sp
 
 from . import geometry as g
 from . import quaternion as quat
-from .model import Joint, Model
+from .model import Joint, Model, compose, fold_constants, tree_size
+from .program import Program
 
-__all__ = ["joint_motion", "local_transforms", "Kl", "fk", "base_transforms", "Ke", "home_pose",
+__all__ = ["structured", "joint_motion", "local_transforms", "Kl", "fk", "base_transforms", "Ke", "home_pose",
            "joint_quaternion", "KqStep", "Kq_steps", "Kq", "Kq_one_line", "Kq_dual", "dh_transforms",
            "dh_fk", "space_screws", "poe_space", "poe_local", "frames", "jacobian"]
 
 
-def _product(matrices) -> sp.Matrix:
-    return reduce(lambda a, b: a * b, matrices, sp.eye(4))
+# Closed forms of at most this many tree nodes (all entries together) are written out;
+# beyond it a chain keeps its recorded steps.  The largest printed thesis form, Kq of thesis_puma,
+# has 49858 (counted on the recorded steps).
+CLOSED_FORM_NODES = 60000
+
+
+def _keep(program: Program | None):
+    return program.let_matrix if program is not None else (lambda M: M)
+
+
+def _product(matrices, program: Program | None = None) -> sp.Matrix:
+    keep = _keep(program)
+    return reduce(lambda a, b: keep(a * b), matrices, sp.eye(4))
+
+
+def _entries(value) -> list:
+    if isinstance(value, sp.MatrixBase):
+        return list(value)
+    return [e for part in value for e in _entries(part)]
+
+
+def inlined_size(program: Program, exprs) -> int:
+    """Tree nodes of ``exprs`` with the program's names replaced by their closed forms
+    (counted without forming them: linear in the program's length)."""
+    memo: dict = {}
+    for s, e in program.assignments:
+        memo[s] = tree_size(e, memo)
+    return sum(tree_size(e, memo) for e in exprs)
+
+
+def structured(build, model: Model, *args, budget: int = CLOSED_FORM_NODES):
+    """``build(model, *args)`` (a matrix or a tuple of them) and the assignments it refers to.
+
+    The closed form (no assignments) while it has at most ``budget`` tree nodes, else the
+    recorded form: ``build(..., program=Program())`` and the assignments its entries need,
+    in dependency order.  Deciding costs one recorded build, polynomial in the joints.
+    """
+    program = Program("k")
+    value = build(fold_constants(model), *args, program=program)
+    exprs = _entries(value)
+    if inlined_size(program, exprs) <= budget:
+        return build(model, *args), ()
+    return value, tuple(program.needed(exprs))
 
 
 def joint_motion(joint: Joint) -> sp.Matrix:
@@ -50,28 +96,29 @@ def local_transforms(model: Model) -> list[sp.Matrix]:
     return [sp.Matrix(j.local.home) * joint_motion(j) for j in model.joints]
 
 
-def frames(model: Model) -> list[sp.Matrix]:
+def frames(model: Model, program: Program | None = None) -> list[sp.Matrix]:
     """T_0_j for j = 1…n: every joint frame in the base frame."""
+    keep = _keep(program)
     out, T = [], sp.eye(4)
     for A in local_transforms(model):
-        T = T * A
+        T = keep(T * A)
         out.append(T)
     return out
 
 
-def Kl(model: Model) -> sp.Matrix:
+def Kl(model: Model, program: Program | None = None) -> sp.Matrix:
     """Pose of the last joint frame in the base frame, by local frames (thesis 3.1.3)."""
-    return _product(local_transforms(model))
+    return _product(local_transforms(model), program)
 
 
-def fk(model: Model) -> sp.Matrix:
+def fk(model: Model, program: Program | None = None) -> sp.Matrix:
     """Pose of the end effector (the model's tool frame) in the base frame."""
-    return Kl(model) * sp.Matrix(model.tool)
+    return Kl(model, program) * sp.Matrix(model.tool)
 
 
 def home_pose(model: Model) -> sp.Matrix:
-    """Pose of the last joint frame at q = 0."""
-    return _product(sp.Matrix(j.local.home) for j in model.joints)
+    """Pose of the last joint frame at q = 0 (a constant: see :func:`derive.model.compose`)."""
+    return reduce(compose, (j.local.home for j in model.joints), sp.eye(4))
 
 
 def base_transforms(model: Model) -> list[sp.Matrix]:
@@ -87,9 +134,9 @@ def base_transforms(model: Model) -> list[sp.Matrix]:
     return out
 
 
-def Ke(model: Model) -> sp.Matrix:
+def Ke(model: Model, program: Program | None = None) -> sp.Matrix:
     """A_1 ⋯ A_n of thesis 3.1.2: displacement of the home pose, in the base frame."""
-    return _product(base_transforms(model))
+    return _product(base_transforms(model), program)
 
 
 def joint_quaternion(joint: Joint) -> sp.Matrix:
@@ -111,8 +158,9 @@ class KqStep:
     passed_on: sp.Matrix  # V′ + t_j: the point in frame j − 1
 
 
-def Kq_steps(model: Model, point) -> list[KqStep]:
+def Kq_steps(model: Model, point, program: Program | None = None) -> list[KqStep]:
     """The step-by-step quaternion chain, last joint first (thesis 3.1.4 example)."""
+    keep = _keep(program)
     V = sp.Matrix(list(point))
     steps = []
     for n, joint in reversed(list(enumerate(model.joints, start=1))):
@@ -120,29 +168,32 @@ def Kq_steps(model: Model, point) -> list[KqStep]:
             V = V + sp.Matrix(joint.local.axis) * joint.q
         q = joint_quaternion(joint)
         rotated = quat.rotate(q, V)
-        passed = rotated + sp.Matrix(joint.local.xyz)
+        passed = keep(rotated + sp.Matrix(joint.local.xyz))
         steps.append(KqStep(n, q, V, rotated, passed))
         V = passed
     return steps
 
 
-def Kq(model: Model, point) -> tuple[sp.Matrix, sp.Matrix]:
+def Kq(model: Model, point, program: Program | None = None) -> tuple[sp.Matrix, sp.Matrix]:
     """Tool point (given in frame n) in the base frame, and the total rotation quaternion."""
-    steps = Kq_steps(model, point)
-    total = reduce(quat.qmul, (joint_quaternion(j) for j in model.joints), sp.Matrix([1, 0, 0, 0]))
+    keep = _keep(program)
+    steps = Kq_steps(model, point, program)
+    total = reduce(lambda a, b: keep(quat.qmul(a, b)), (joint_quaternion(j) for j in model.joints),
+                   sp.Matrix([1, 0, 0, 0]))
     return steps[-1].passed_on, total
 
 
-def Kq_one_line(model: Model, V) -> sp.Matrix:
+def Kq_one_line(model: Model, V, program: Program | None = None) -> sp.Matrix:
     """The printed one-line form q1 * … * qn * V * qn⁻¹ * … * q1⁻¹ (vector part).
 
     It rotates ``V`` but never adds the frame offsets t_j, so it transforms
     directions, not points: it equals the rotation part of Kl applied to V.
     """
+    keep = _keep(program)
     qs = [joint_quaternion(j) for j in model.joints]
     x = quat.pure(V)
     for q in reversed(qs):
-        x = quat.qmul(quat.qmul(q, x), quat.conj(q))
+        x = keep(quat.qmul(quat.qmul(q, x), quat.conj(q)))
     return quat.vector(x)
 
 
@@ -174,9 +225,9 @@ def dh_transforms(model: Model) -> list[sp.Matrix]:
     return out
 
 
-def dh_fk(model: Model) -> sp.Matrix:
+def dh_fk(model: Model, program: Program | None = None) -> sp.Matrix:
     """Product of the DH matrices: pose of DH frame n in the base frame."""
-    return _product(dh_transforms(model))
+    return _product(dh_transforms(model), program)
 
 
 def space_screws(model: Model) -> list[tuple[sp.Matrix, sp.Matrix]]:
@@ -191,27 +242,33 @@ def space_screws(model: Model) -> list[tuple[sp.Matrix, sp.Matrix]]:
     return out
 
 
-def poe_space(model: Model) -> sp.Matrix:
+def poe_space(model: Model, program: Program | None = None) -> sp.Matrix:
     """e^{ξ1 q1} ⋯ e^{ξn qn} M: space-frame product of exponentials, M = home pose."""
     exps = [g.exp_twist(w, v, j.q) for (w, v), j in zip(space_screws(model), model.joints)]
-    return _product(exps) * home_pose(model)
+    return _product(exps, program) * home_pose(model)
 
 
-def poe_local(model: Model) -> sp.Matrix:
+def poe_local(model: Model, program: Program | None = None) -> sp.Matrix:
     """T_{i−1,i} = M_i e^{S_i q_i} multiplied along the chain (thesis 2.3.1 (9))."""
     out = []
     for j in model.joints:
         axis = sp.Matrix(j.local.axis)
         w, v = (axis, sp.zeros(3, 1)) if j.revolute else (sp.zeros(3, 1), axis)
         out.append(sp.Matrix(j.local.home) * g.exp_twist(w, v, j.q))
-    return _product(out)
+    return _product(out, program)
 
 
-def jacobian(model: Model) -> sp.Matrix:
+def jacobian(model: Model, program: Program | None = None) -> sp.Matrix:
     """Geometric Jacobian of the end effector, 6×n, rows in the thesis's twist order:
     angular velocity (ωx, ωy, ωz) and linear velocity of the tool point (vx, vy, vz),
     both in the base frame.  Linear rows by differentiating the tool position;
-    angular columns are the joint axes in the base frame (zero for sliders)."""
+    angular columns are the joint axes in the base frame (zero for sliders).
+
+    With a ``program``, from the recorded frames instead (no closed form to differentiate):
+    column k is (z_k, z_k × (p − o_k)) for a revolute joint, (0, z_k) for a slider, with
+    z_k the joint axis and o_k the joint frame origin in the base frame, p the tool point."""
+    if program is not None:
+        return _jacobian_from_frames(model, program)
     p = fk(model)[:3, 3]
     linear = p.jacobian(list(model.q))
     angular = sp.zeros(3, model.dof)
@@ -219,3 +276,17 @@ def jacobian(model: Model) -> sp.Matrix:
         if joint.revolute:
             angular[:, k] = T[:3, :3] * sp.Matrix(joint.local.axis)
     return angular.col_join(linear)
+
+
+def _jacobian_from_frames(model: Model, program: Program) -> sp.Matrix:
+    Ts = frames(model, program)
+    p = (Ts[-1] * sp.Matrix(model.tool))[:3, 3]
+    J = sp.zeros(6, model.dof)
+    for k, (joint, T) in enumerate(zip(model.joints, Ts)):
+        z = program.let_matrix(T[:3, :3] * sp.Matrix(joint.local.axis))
+        if joint.revolute:
+            J[:3, k] = z
+            J[3:, k] = z.cross(p - T[:3, 3])
+        else:
+            J[3:, k] = z
+    return J

@@ -294,6 +294,24 @@ def substitute(obj, mapping: dict, digits: int | None = None):
     return obj
 
 
+def fold_constants(obj):
+    """``obj`` (a Model or any part of it) with every irrational constant, such as cos(3/10) or
+    √5/5, evaluated to a Float of FLOAT_DIGITS digits; rationals and symbols stay exact.
+    For chains too long for closed forms, whose recorded steps would otherwise carry
+    (and print, and sort by numeric value) the same exact constants over and over."""
+    if isinstance(obj, sp.MatrixBase):
+        return Matrix(obj.applyfunc(fold_constants))
+    if isinstance(obj, sp.Basic):
+        return obj.replace(lambda e: not e.is_Atom and e.is_number and not e.is_Rational,
+                           lambda e: e.evalf(FLOAT_DIGITS))
+    if isinstance(obj, tuple):
+        return tuple(fold_constants(x) for x in obj)
+    if dataclasses.is_dataclass(obj):
+        return dataclasses.replace(obj, **{f.name: fold_constants(getattr(obj, f.name))
+                                           for f in dataclasses.fields(obj)})
+    return obj
+
+
 def numeric(model: Model, keep=()) -> Model:
     """The model with its named values substituted (constants folded before derivation).
 

@@ -8,6 +8,8 @@ side with the printed tables.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import sympy as sp
 
 from .model import Model
@@ -15,8 +17,12 @@ from .model import Model
 
 def trig_abbreviations(model: Model, lower: bool = False) -> dict[sp.Expr, sp.Symbol]:
     """{cos(q_j): Cj, sin(q_j): Sj} and the same for sums of consecutive joints."""
+    return dict(_abbreviations(model.q, lower))
+
+
+@lru_cache(maxsize=16)
+def _abbreviations(q: tuple, lower: bool) -> dict[sp.Expr, sp.Symbol]:
     c, s = ("c", "s") if lower else ("C", "S")
-    q = model.q
     out: dict[sp.Expr, sp.Symbol] = {}
     for i in range(len(q)):
         for k in range(i, len(q)):
@@ -29,13 +35,18 @@ def trig_abbreviations(model: Model, lower: bool = False) -> dict[sp.Expr, sp.Sy
 
 def thesis_text(expr: sp.Expr, model: Model, lower: bool = False) -> str:
     """``expr`` printed with the thesis's Ci/Si abbreviations (exact, deterministic)."""
-    return sp.sstr(sp.sympify(expr).xreplace(trig_abbreviations(model, lower)))
+    return sp.sstr(sp.sympify(expr).xreplace(_abbreviations(model.q, lower)))
 
 
 def matrix_entries(name: str, M: sp.Matrix, model: Model, lower: bool = False) -> list[tuple[str, str]]:
     """[("Ke(1,1)", "…"), …]: 1-based labels as in the thesis tables."""
     return [(f"{name}({i + 1},{j + 1})", thesis_text(M[i, j], model, lower))
             for i in range(M.rows) for j in range(M.cols)]
+
+
+def step_entries(steps, model: Model, lower: bool = False) -> list[tuple[str, str]]:
+    """[("k0", "…"), …]: named intermediate values of a recorded chain, in the same notation."""
+    return [(s.name, thesis_text(e, model, lower)) for s, e in steps]
 
 
 GREEK = {"theta": "θ", "omega": "ω", "epsilon": "ε", "tau": "τ"}
