@@ -57,16 +57,18 @@ def kinematics_functions(model: Model, prefix: str, quantities) -> list[Function
                                 (Output("point", Matrix(p)), Output("quaternion", Matrix(quat)))))
         elif quantity == "fk":
             doc = "Forward kinematics: pose of the end effector (tool frame) in the base frame."
-            out.append(Function(name, model.id, "fk", doc, q_in, (Output("T", Matrix(kin.fk(model))),)))
+            T, steps = kin.structured(kin.fk, model)
+            out.append(Function(name, model.id, "fk", doc, q_in, (Output("T", Matrix(T)),), steps))
         elif quantity == "frames":
             doc = ("Pose of every joint frame in the base frame: T_0_1 stacked over ... T_0_n, a (4 n) x 4 "
                    "matrix (rows 4 (j - 1) ... 4 j - 1 hold T_0_j).")
-            stacked = sp.Matrix.vstack(*kin.frames(model))
-            out.append(Function(name, model.id, "frames", doc, q_in, (Output("T", Matrix(stacked)),)))
+            stacked, steps = kin.structured(lambda m, program=None: sp.Matrix.vstack(*kin.frames(m, program)), model)
+            out.append(Function(name, model.id, "frames", doc, q_in, (Output("T", Matrix(stacked)),), steps))
         elif quantity == "jacobian":
             doc = ("Geometric Jacobian of the end effector, 6 x n: rows (wx, wy, wz, vx, vy, vz), angular "
                    "velocity and tool-point velocity in the base frame.")
-            out.append(Function(name, model.id, "jacobian", doc, q_in, (Output("J", Matrix(kin.jacobian(model))),)))
+            J, steps = kin.structured(kin.jacobian, model)
+            out.append(Function(name, model.id, "jacobian", doc, q_in, (Output("J", Matrix(J)),), steps))
         elif quantity == "jacobian_dot":
             program = Program()
             value = jacobian_dot(model, program)
@@ -116,12 +118,15 @@ def dynamics_functions(model: Model, prefix: str, quantities, motors: bool = Tru
             doc = "Gravity torques g(q) = tau(q, 0, 0)."
         elif quantity == "qdd":
             applied = tuple(sp.Symbol(f"tau{i + 1}", real=True) for i in range(model.dof))
-            value = dyn.forward_dynamics(model, applied, motors=motors, program=program)
-            doc = "Forward dynamics qdd = M(q)^-1 (tau - C(q, qd) qd - g(q)), by an L D L^T solve."
+            value, checks = dyn.forward_dynamics(model, applied, motors=motors, program=program, with_checks=True)
+            doc = ("Forward dynamics qdd = M(q)^-1 (tau - C(q, qd) qd - g(q)), by an L D L^T solve. M must be "
+                   f"positive definite: where pivot j of L D L^T is not above {float(dyn.SINGULAR_PIVOT):g} M(j, j) "
+                   "(joints whose links carry no mass or inertia, or a singular configuration) there is no result: "
+                   "C returns j, Octave raises an error, CasADi gives NaN.")
             inputs = _inputs(model, "q", "qd")
             inputs = inputs[:2] + (Input("tau", applied),) + inputs[2:]
             out.append(Function(f"{prefix}_qdd", model.id, "qdd", doc, inputs, (Output("qdd", Matrix(value)),),
-                                tuple(program.assignments)))
+                                tuple(program.assignments), checks=checks))
             continue
         elif quantity == "regressor":
             value, pi = regressor(model, program=program)

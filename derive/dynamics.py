@@ -103,12 +103,25 @@ def christoffel_coriolis(M: sp.Matrix, q, qd) -> sp.Matrix:
     return sp.Matrix(n, n, lambda k, j: sum((G[i][j][k] * qd[i] for i in range(n)), sp.Integer(0)))
 
 
-def forward_dynamics(model: Model, applied, motors: bool = True, program: Program | None = None) -> sp.Matrix:
+# A pivot D_j of L D L^T at or below this fraction of M_jj counts as zero.  For an exactly singular
+# M, rounding leaves D_j near n·ε·M_jj (1.4e-14 for n = 64); D_j / M_jj is the share of joint j's
+# inertia that the joints before it cannot take over, far above this for any physical robot.
+SINGULAR_PIVOT = sp.Float("1e-12")
+
+
+def forward_dynamics(model: Model, applied, motors: bool = True, program: Program | None = None,
+                     with_checks: bool = False):
     """q̈ = M⁻¹ (τ − C q̇ − G) for the applied joint torques ``applied``.
 
     M is factored as L D Lᵀ and the system solved by substitution, step by step,
     so a ``program`` records O(n³) small assignments instead of a symbolic
     inverse (which is out of reach beyond a few joints).
+
+    M⁻¹ exists only when every pivot D_j > 0.  A joint whose subtree carries no mass or inertia
+    has D_j = 0: where that is so for every q, no division by it is formed (its q̈ would be
+    arbitrary).  With ``with_checks`` the result is (q̈, checks), one check per pivot in the
+    form of :class:`derive.ir.Function.checks` (expression ≥ 0 when the pivot is usable):
+    D_j / M_jj − SINGULAR_PIVOT, or −1 for a pivot that is zero for every q.
     """
     n, zero = model.dof, [0] * model.dof
     chain = Chain.of(model, motors=motors)
@@ -118,14 +131,22 @@ def forward_dynamics(model: Model, applied, motors: bool = True, program: Progra
     rhs = [keep(sp.sympify(a) - b) for a, b in zip(applied, bias)]
     L = [[sp.Integer(0)] * n for _ in range(n)]
     D = [sp.Integer(0)] * n
+    checks = []
     for j in range(n):
         D[j] = keep(M[j, j] - sum((L[j][k] ** 2 * D[k] for k in range(j)), sp.Integer(0)))
+        singular = D[j] == 0
+        message = f"mass matrix singular: pivot {j + 1} of L D L^T not positive (joint {model.joints[j].name})"
+        checks.append((sp.Integer(-1) if singular else D[j] / M[j, j] - SINGULAR_PIVOT, message))
         for i in range(j + 1, n):
-            L[i][j] = keep((M[i, j] - sum((L[i][k] * L[j][k] * D[k] for k in range(j)), sp.Integer(0))) / D[j])
+            if not singular:
+                L[i][j] = keep((M[i, j] - sum((L[i][k] * L[j][k] * D[k] for k in range(j)), sp.Integer(0)))
+                               / D[j])
     y = [sp.Integer(0)] * n
     for i in range(n):
         y[i] = keep(rhs[i] - sum((L[i][k] * y[k] for k in range(i)), sp.Integer(0)))
     x = [sp.Integer(0)] * n
     for i in reversed(range(n)):
-        x[i] = keep(y[i] / D[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), sp.Integer(0)))
-    return sp.Matrix(x)
+        scaled = sp.Integer(0) if D[i] == 0 else y[i] / D[i]
+        x[i] = keep(scaled - sum((L[k][i] * x[k] for k in range(i + 1, n)), sp.Integer(0)))
+    qdd = sp.Matrix(x)
+    return (qdd, tuple(checks)) if with_checks else qdd

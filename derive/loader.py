@@ -284,7 +284,8 @@ class _Reader:
         lumped = data.get("lumped", False)
         if not isinstance(lumped, bool):
             self.fail(f"{where}.lumped", f"expected true or false, got {lumped!r}")
-        mass = self.positive_or_symbolic(data["mass"], f"{where}.mass", allow_zero=lumped)
+        # A massless link (a tool flange, a frame marker) is legal; ``lumped`` relaxes only the inertia.
+        mass = self.positive_or_symbolic(data["mass"], f"{where}.mass", allow_zero=True)
         com = self.vector(data.get("com", [0, 0, 0]), f"{where}.com")
         inertia_data = self.table(data.get("inertia", {}), f"{where}.inertia", set(_INERTIA_KEYS))
         ixx, iyy, izz, ixy, ixz, iyz = (self.expr(inertia_data.get(k, 0), f"{where}.inertia.{k}")

@@ -9,6 +9,7 @@ not run (a marker file it would create never appears).
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -74,8 +75,7 @@ CASES = [
     ("toml-malformed", "m.toml", 'id = "x"\n[[joints]\n', "malformed TOML"),
     ("toml-unknown-joint-type", "m.toml", toml(type="helical"), "joints[0] (j1).type: unknown joint type 'helical'"),
     ("toml-zero-axis", "m.toml", toml(axis="[0, 0, 0]"), "joints[0] (j1).local.axis: zero-length axis"),
-    ("toml-negative-mass", "m.toml", toml(mass="-2"), "joints[0] (j1).link.mass: must be positive"),
-    ("toml-zero-mass", "m.toml", toml(mass="0"), "joints[0] (j1).link.mass: must be positive"),
+    ("toml-negative-mass", "m.toml", toml(mass="-2"), "joints[0] (j1).link.mass: must be non-negative"),
     ("toml-inertia-not-psd", "m.toml", toml(ixx="-1"), "joints[0] (j1).link.inertia: inertia tensor"),
     ("toml-triangle-inequality", "m.toml", toml(ixx="3"), "violate the triangle inequality"),
     ("toml-unknown-symbol", "m.toml", toml(mass='"m7"'), "joints[0] (j1).link.mass"),
@@ -136,6 +136,20 @@ def test_bad_input_gets_one_clear_error_and_exit_2(tmp_path, capsys, case, name,
     assert "Traceback" not in stderr
     assert sorted(p.name for p in out.iterdir()) == ["previous.txt"]
     assert (out / "previous.txt").read_text() == "previous\n"
+
+
+def test_zero_mass_is_accepted_and_gives_finite_code(tmp_path, capsys):
+    """toml-zero-mass: a massless link is legal (mass >= 0); its dynamics are emitted without nan or inf."""
+    path = tmp_path / "m.toml"
+    path.write_text(toml(mass="0"), encoding="utf-8")
+    out = tmp_path / "out"
+    code, _, stderr = _run(capsys, "emit", path, "--out", out, "--quantities", "tau,M,g,qdd")
+    assert code == 0, stderr
+    sources = sorted(out.rglob("*.c"))
+    assert len(sources) == 4
+    for src in sources:
+        text = src.read_text()
+        assert not re.search(r"\b(nan|inf|infinity|zoo|HUGE_VAL)\b", text, re.IGNORECASE), src
 
 
 @pytest.mark.parametrize("k", range(6))
