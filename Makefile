@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: derive test bench clean venv octave controller
+.PHONY: derive test test-fast bench clean venv octave controller
 
 venv: $(STAMP)
 
@@ -30,6 +30,10 @@ octave:
 test: $(STAMP) octave
 	$(PY) -m pytest -q -n auto --dist loadfile
 
+# The same without the cases marked slow (long guards such as the 24-joint cost test).
+test-fast: $(STAMP) octave
+	$(PY) -m pytest -q -n auto --dist loadfile -m "not slow"
+
 # Computed-torque control of Siciliano's arm built from the generated C only (examples/controller/).
 CONTROLLER_C := examples/controller/controller.c \
 	generated/siciliano_planar2/c/siciliano_planar2_qdd.c generated/siciliano_planar2/c/siciliano_planar2_tau.c \
@@ -50,6 +54,7 @@ bench: $(STAMP)
 	$(PY) bench/derivation.py
 	$(PY) bench/speed.py
 	$(PY) bench/scaling.py
+	$(PY) bench/cost.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info build
