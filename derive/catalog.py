@@ -120,7 +120,7 @@ def dynamics_functions(model: Model, prefix: str, quantities, motors: bool = Tru
             applied = tuple(sp.Symbol(f"tau{i + 1}", real=True) for i in range(model.dof))
             value, checks = dyn.forward_dynamics(model, applied, motors=motors, program=program, with_checks=True)
             doc = ("Forward dynamics qdd = M(q)^-1 (tau - C(q, qd) qd - g(q)), by an L D L^T solve. M must be "
-                   f"positive definite: where pivot j of L D L^T is not above {float(dyn.SINGULAR_PIVOT):g} M(j, j) "
+                   f"positive definite: where pivot j of L D L^T is not above {float(dyn.SINGULAR_PIVOT):g} tr M "
                    "(joints whose links carry no mass or inertia, or a singular configuration) there is no result: "
                    "C returns j, Octave raises an error, CasADi gives NaN.")
             inputs = _inputs(model, "q", "qd")

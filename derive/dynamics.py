@@ -103,9 +103,9 @@ def christoffel_coriolis(M: sp.Matrix, q, qd) -> sp.Matrix:
     return sp.Matrix(n, n, lambda k, j: sum((G[i][j][k] * qd[i] for i in range(n)), sp.Integer(0)))
 
 
-# A pivot D_j of L D L^T at or below this fraction of M_jj counts as zero.  For an exactly singular
-# M, rounding leaves D_j near n·ε·M_jj (1.4e-14 for n = 64); D_j / M_jj is the share of joint j's
-# inertia that the joints before it cannot take over, far above this for any physical robot.
+# A pivot D_j of L D L^T at or below this fraction of tr M counts as zero.  For an exactly singular
+# M, rounding leaves D_j near n·ε·tr M (1.4e-14 for n = 64), while the pivots of a physical robot
+# (each at most M_jj, the inertia joint j moves) stay many decades above it.
 SINGULAR_PIVOT = sp.Float("1e-12")
 
 
@@ -121,7 +121,8 @@ def forward_dynamics(model: Model, applied, motors: bool = True, program: Progra
     has D_j = 0: where that is so for every q, no division by it is formed (its q̈ would be
     arbitrary).  With ``with_checks`` the result is (q̈, checks), one check per pivot in the
     form of :class:`derive.ir.Function.checks` (expression ≥ 0 when the pivot is usable):
-    D_j / M_jj − SINGULAR_PIVOT, or −1 for a pivot that is zero for every q.
+    D_j / tr M − SINGULAR_PIVOT, or −1 for a pivot that is zero for every q.  (tr M = 0 makes
+    every check NaN, which fails too.)
     """
     n, zero = model.dof, [0] * model.dof
     chain = Chain.of(model, motors=motors)
@@ -132,11 +133,12 @@ def forward_dynamics(model: Model, applied, motors: bool = True, program: Progra
     L = [[sp.Integer(0)] * n for _ in range(n)]
     D = [sp.Integer(0)] * n
     checks = []
+    trace = keep(sum((M[j, j] for j in range(n)), sp.Integer(0)))
     for j in range(n):
         D[j] = keep(M[j, j] - sum((L[j][k] ** 2 * D[k] for k in range(j)), sp.Integer(0)))
         singular = D[j] == 0
         message = f"mass matrix singular: pivot {j + 1} of L D L^T not positive (joint {model.joints[j].name})"
-        checks.append((sp.Integer(-1) if singular else D[j] / M[j, j] - SINGULAR_PIVOT, message))
+        checks.append((sp.Integer(-1) if singular else D[j] / trace - SINGULAR_PIVOT, message))
         for i in range(j + 1, n):
             if not singular:
                 L[i][j] = keep((M[i, j] - sum((L[i][k] * L[j][k] * D[k] for k in range(j)), sp.Integer(0)))
