@@ -207,10 +207,12 @@ def cmd_dynamics(args) -> int:
             for name, k in zip(("nx", "ny", "nz", "fx", "fy", "fz"), range(6)):
                 show(f"{name[0]}{i}{name[1]}", F[k])
         return 0
-    value = {"tau": lambda: dyn.tau(m, motors=motors), "M": lambda: dyn.mass_matrix(m, motors=motors),
-             "C": lambda: dyn.coriolis_matrix(m, motors=motors),
-             "G": lambda: dyn.gravity_vector(m, motors=motors)}[args.quantity]()
+    build = {"tau": dyn.tau, "M": dyn.mass_matrix, "C": dyn.coriolis_matrix, "G": dyn.gravity_vector}[args.quantity]
+    # a long chain's closed forms are out of reach: its recursion's recorded steps come first
+    value, steps = kin.structured(lambda model, program=None: build(model, motors=motors, program=program), m)
     print(f"{args.quantity}:")
+    for s, e in steps:
+        show(s.name, e)
     for i in range(value.rows):
         for j in range(value.cols):
             show(f"{args.quantity}{i + 1}" if value.cols == 1 else f"{args.quantity}({i + 1},{j + 1})", value[i, j])
