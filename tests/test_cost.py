@@ -122,3 +122,33 @@ def test_generic_24_joint_chain_show_fk_emit_within_the_guard(tmp_path):
     tau = rnea_np(ch, q, qd, qdd)
     np.testing.assert_allclose(call(f"generic{N}_tau", (q, qd, qdd), N), tau,
                                atol=1e-9 * max(1.0, float(np.max(np.abs(tau)))))
+
+
+@pytest.mark.parametrize("method", ["Ke", "Kl", "fk", "poe_space", "dh_fk", "Kq", "jacobian", "frames"])
+def test_recorded_steps_equal_the_closed_form(method):
+    """What a long chain prints and emits instead of its closed form is the same matrix:
+    with a budget of 0 every chain takes the recorded form (constants folded to floats);
+    its steps substituted back must equal the exact closed form at random joint values."""
+    import sympy as sp
+
+    from derive import kinematics as kin
+    from derive.loader import load
+
+    model = load("puma560" if method == "dh_fk" else "thesis_puma")  # symbolic lengths; puma560 has DH
+    point = sp.symbols("x y z", real=True)
+    builds = {"Kq": (kin.Kq, (point,)), "frames": (lambda m, program=None: sp.Matrix.vstack(
+        *kin.frames(m, program)), ())}
+    build, args = builds.get(method, (getattr(kin, method), ()))
+    recorded, steps = kin.structured(build, model, *args, budget=0)
+    closed, none = kin.structured(build, model, *args)
+    assert steps and not none
+    values: dict = {}
+    for s, e in steps:
+        values[s] = e.xreplace(values)
+    rng = np.random.default_rng(7)
+    symbols = sorted(set().union(*(sp.sympify(e).free_symbols for e in kin._entries(closed))), key=str)
+    for _ in range(5):
+        at = {s: sp.Float(rng.uniform(-2, 2)) for s in symbols}
+        got = np.array([float(sp.sympify(e).xreplace(values).xreplace(at)) for e in kin._entries(recorded)])
+        want = np.array([float(sp.sympify(e).xreplace(at)) for e in kin._entries(closed)])
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
