@@ -71,16 +71,18 @@ def inlined_size(program: Program, exprs) -> int:
 def structured(build, model: Model, *args, budget: int = CLOSED_FORM_NODES):
     """``build(model, *args)`` (a matrix or a tuple of them) and the assignments it refers to.
 
-    The closed form (no assignments) while it has at most ``budget`` tree nodes, else the
-    recorded form: ``build(..., program=Program())`` and the assignments its entries need,
-    in dependency order.  Deciding costs one recorded build, polynomial in the joints.
+    The exact closed form (no assignments) while it has at most ``budget`` tree nodes, its
+    exact constants counted too; else the recorded form: ``build(..., program=Program())`` on
+    the model with its irrational constants folded to floats (:func:`derive.model.fold_constants`)
+    and the assignments its entries need, in dependency order.  Deciding costs one recorded
+    build, polynomial in the joints.
     """
     program = Program("k")
-    value = build(fold_constants(model), *args, program=program)
-    exprs = _entries(value)
-    if inlined_size(program, exprs) <= budget:
+    if inlined_size(program, _entries(build(model, *args, program=program))) <= budget:
         return build(model, *args), ()
-    return value, tuple(program.needed(exprs))
+    program = Program("k")
+    value = build(fold_constants(model), *args, program=program)
+    return value, tuple(program.needed(_entries(value)))
 
 
 def joint_motion(joint: Joint) -> sp.Matrix:
