@@ -54,6 +54,7 @@ bench: $(STAMP)
 	$(PY) bench/derivation.py
 	$(PY) bench/speed.py
 	$(PY) bench/scaling.py
+	$(PY) bench/cost.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info build
