@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 
 from .ir import Function
-from .names import CodeNames, allocate, casadi_name, header_guard, shown
+from .names import CodeNames, allocate, casadi_name, header_guard, comment_text
 from .passes import Lowered, lower
 from .printers.base import UnprintableError
 from .printers.c import CPrinter
@@ -33,7 +33,7 @@ def code_names(low: Lowered) -> CodeNames:
 def _io_doc(fn: Function, names: CodeNames) -> list[str]:
     def symbol(s):
         local = names.locals[s]
-        return shown(s.name) if local == s.name else f"{shown(s.name)} (in code: {local})"
+        return comment_text(s.name) if local == s.name else f"{comment_text(s.name)} (in code: {local})"
 
     lines = [f"input {i.name}[{len(i.symbols)}]: {', '.join(symbol(s) for s in i.symbols)}" for i in fn.inputs]
     lines += [f"output {o.name}[{o.shape[0]}x{o.shape[1]}]" for o in fn.outputs]
@@ -51,11 +51,13 @@ class _Printing:
         self.printer = printer({**names.locals, **names.temporaries})
         self.low, self.names, self.element, self.define = low, names, element, define
 
-    def __call__(self, expr, where: str) -> str:
+    def __call__(self, expr, where) -> str:
+        """``expr`` printed; ``where`` (text, or a function giving it: found only on failure) names it."""
         try:
             return self.printer.doprint(expr)
         except UnprintableError as exc:
-            raise UnprintableError(f"{self.low.function.name}: {where}: {exc}") from None
+            place = where() if callable(where) else where
+            raise UnprintableError(f"{self.low.function.name}: {place}: {exc}") from None
 
     def definitions(self) -> tuple[list[str], list[str]]:
         """(the locals read from the inputs, then the temporaries; the input arrays never read).
@@ -66,7 +68,7 @@ class _Printing:
                  for k, s in enumerate(i.symbols) if s in used]
         for t, e in self.low.temporaries:
             name = self.names.temporaries[t]
-            lines.append(self.define(name, self(e, f"temporary {name} (for {self._first_use(t)})")))
+            lines.append(self.define(name, self(e, lambda: f"temporary {name} (for {self._first_use(t)})")))
         unused = [i.name for i in self.low.function.inputs if not set(i.symbols) & used]
         return lines, unused
 

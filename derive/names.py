@@ -207,7 +207,7 @@ def _fresh(stem: str, taken: set) -> str:
     return f"{stem}_{k}"
 
 
-def shown(name: str, limit: int = 60) -> str:
+def comment_text(name: str, limit: int = 60) -> str:
     """A user name as it may appear in a comment or docstring: identifiers as they are,
     anything else quoted with its non-identifier characters escaped (no ``*/``, newline or quote survives)."""
     if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name) and len(name) <= limit:
@@ -217,4 +217,4 @@ def shown(name: str, limit: int = 60) -> str:
 
 
 __all__ = ["IDENTIFIER", "KEYWORDS", "RESERVED", "CodeNames", "allocate", "header_guard", "internal_symbol",
-           "internal_symbols", "portable", "sanitise", "shown"]
+           "internal_symbols", "portable", "sanitise", "comment_text"]

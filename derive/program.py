@@ -77,12 +77,16 @@ def lambdify(program: Program, args, expr, modules="numpy"):
     names (``x12'``) are no Python identifiers; the generated function sees
     them as Dummies.
     """
-    def assignments(exprs):
-        needed = program.needed(exprs)
-        rename = {s: sp.Dummy(s.name.rstrip(INTERNAL_MARK)) for s, _ in needed}
-        return [(rename[s], e.xreplace(rename)) for s, e in needed], _xreplace(exprs, rename)
+    return sp.lambdify(args, expr, modules, cse=lambda exprs: as_identifiers(program, exprs))
 
-    return sp.lambdify(args, expr, modules, cse=assignments)
+
+def as_identifiers(program: Program, exprs, needed_only: bool = True):
+    """(assignments, exprs) for ``sympy.lambdify``'s ``cse`` hook: the assignments ``exprs``
+    need (all of them with ``needed_only=False``), their names (``x12'``, no identifiers)
+    replaced by Dummies, in the assignments and in ``exprs`` alike."""
+    needed = program.needed(exprs) if needed_only else list(program.assignments)
+    rename = {s: sp.Dummy(s.name.rstrip(INTERNAL_MARK)) for s, _ in needed}
+    return [(rename[s], e.xreplace(rename)) for s, e in needed], _xreplace(exprs, rename)
 
 
 def _xreplace(expr, rename: dict):

@@ -36,7 +36,7 @@ import sympy as sp
 from derive import dynamics, kinematics
 from derive.loader import load, load_model_text
 from derive.model import Model, inertial_symbols, numeric, symbolic_inertia
-from derive.program import Program
+from derive.program import Program, as_identifiers
 from sympy.printing.numpy import NumPyPrinter
 from derive.rnea import rnea
 
@@ -391,7 +391,7 @@ def fast_lambdify(args, expr, program: Program | None = None):
     ``program``, its assignments serve as the common subexpressions."""
     printer = NumPyPrinter({"fully_qualified_modules": False, "inline": True, "allow_unknown_functions": True,
                             "user_functions": {}, "order": "none"})
-    cse = True if program is None else (lambda exprs: (list(program.assignments), exprs))
+    cse = True if program is None else (lambda exprs: as_identifiers(program, exprs, needed_only=False))
     return sp.lambdify(args, expr, "numpy", printer=printer, cse=cse)
 
 

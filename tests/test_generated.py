@@ -44,7 +44,7 @@ def test_generated_folder_is_up_to_date(regenerated):
 
 def test_cli_generation_reports_and_leaves_no_staging_folders(regenerated):
     fresh, stderr, folder = regenerated
-    assert f"wrote {len(fresh)} files" in stderr
+    assert f"wrote {len(fresh) - 1} files" in stderr  # and the marker that lists them
     assert sorted(p.name for p in folder.iterdir()) == ["generated"], "staging folders left behind"
 
 
@@ -53,18 +53,19 @@ def test_failure_midway_leaves_previous_tree_untouched(tmp_path, monkeypatch):
     gen.write_tree({"a/old.txt": "old\n"}, out)
     before = _tree(out)
     written = []
-    real_write = Path.write_text
+    real_write = gen._write_file
 
-    def failing_write(self, *args, **kwargs):
-        written.append(self)
-        if len(written) == 2:
+    def failing_write(path, content):
+        written.append(path)
+        if len(written) == 3:
             raise KeyboardInterrupt  # as if Ctrl-C arrived in the middle
-        return real_write(self, *args, **kwargs)
+        return real_write(path, content)
 
-    monkeypatch.setattr(Path, "write_text", failing_write)
+    monkeypatch.setattr(gen, "_write_file", failing_write)
     with pytest.raises(KeyboardInterrupt):
         gen.write_tree({"a/one.txt": "1\n", "b/two.txt": "2\n", "c/three.txt": "3\n"}, out)
     monkeypatch.undo()
+    assert len(written) == 3
     assert _tree(out) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["generated"], "staging folders left behind"
 
@@ -73,4 +74,4 @@ def test_successful_write_replaces_whole_tree(tmp_path):
     out = tmp_path / "generated"
     gen.write_tree({"a/old.txt": "old\n"}, out)
     gen.write_tree({"b/new.txt": "new\n"}, out)
-    assert _tree(out) == {"b/new.txt": b"new\n"}
+    assert sorted(_tree(out)) == [gen.MARKER, "b/new.txt"] and _tree(out)["b/new.txt"] == b"new\n"

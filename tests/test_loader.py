@@ -170,17 +170,16 @@ def test_imaginary_axis_is_rejected():
 # inertial data
 
 
-@pytest.mark.parametrize("mass", ["-1", "0", '"1 - 1"', '"-pi"'])
-def test_mass_must_be_positive(mass):
-    error(two(extra2=f"link = {{ mass = {mass} }}"), "joints[1] (J2).link.mass", contains="positive")
+@pytest.mark.parametrize("mass", ["-1", '"-pi"', "-2.5", '"1 - 2"'])
+def test_mass_must_not_be_negative(mass):
+    error(two(extra2=f"link = {{ mass = {mass} }}"), "joints[1] (J2).link.mass", contains="non-negative")
 
 
-def test_zero_mass():
-    error(two(extra2="link = { mass = 0 }"), "joints[1] (J2).link.mass", contains="positive")
-
-
-def test_negative_mass():
-    error(two(extra2="link = { mass = -2.5 }"), "joints[1] (J2).link.mass", contains="positive")
+@pytest.mark.parametrize("mass", ["0", '"1 - 1"'])
+def test_zero_mass_is_a_massless_link(mass):
+    """A massless link (a flange, a frame marker) is legal."""
+    model = load_model_text(two(extra2=f"link = {{ mass = {mass} }}"), PATH)
+    assert model.joints[1].link.mass == 0
 
 
 def test_motor_values_must_be_positive():
