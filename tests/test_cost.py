@@ -80,7 +80,7 @@ def test_generic_24_joint_chain_show_fk_emit_within_the_guard(tmp_path):
         warnings.simplefilter("ignore")
         model = load_model_text(path.read_text(), str(path))
     ch = num_chain(model)
-    # fk prints every method; the T of `fk` comes as recorded steps k0 = ... and T(i,j) = ...
+    # fk prints every method; the T of `fk` comes as recorded steps k0' = ... and T(i,j) = ...
     q = np.zeros(N)
     _, T_home = fk_np(ch, q)
     text = runs["fk"].stdout
@@ -90,7 +90,8 @@ def test_generic_24_joint_chain_show_fk_emit_within_the_guard(tmp_path):
     for line in block.splitlines():
         if not line.startswith("  "):
             break
-        label, expr = line.strip().split(" = ", 1)
+        # step names carry the mark of internal symbols (k0'), which no model symbol can: read as k0_
+        label, expr = (part.replace("'", "_") for part in line.strip().split(" = ", 1))
         # at q = 0: C_j = 1, S_j = 0 (cos and sin of sums of joint variables likewise)
         expr = re.sub(r"\bC\d+\b", "1", re.sub(r"\bS\d+\b", "0", expr))
         expr = re.sub(r"\bq\d+\b", "0", expr)
