@@ -94,6 +94,7 @@ def test_thesis_arm_groups_as_in_the_textbooks():
     assert [b.name for b in bp.base] == ["ZZR1", "MXR1", "MY1", "ZZ2", "MX2", "MY2"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("which", ["puma560", "rpr"])
 def test_base_regressor_at_random_states(which):
     model = _model(which)
@@ -154,6 +155,7 @@ def test_puma_count_matches_pinocchio_regressor_rank():
     assert _svd_rank(W) == base_parameters(model).count == 36
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("which", ["siciliano_planar2", "puma560"])
 def test_numeric_route_agrees_with_the_exact_one(which):
     """Models with irrational constants take the floating-point route: on models that have both,

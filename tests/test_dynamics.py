@@ -169,6 +169,7 @@ def chain_text(joints):
 # Symbolic proofs are too slow to shrink a failure: report it as generated.
 @settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow],
           phases=[Phase.explicit, Phase.reuse, Phase.generate])
+@pytest.mark.slow
 @given(st.lists(joint3, min_size=3, max_size=3))
 def test_random_3dof_chains_newton_euler_equals_lagrange_exactly(joints):
     model = load_model_text(chain_text(joints))

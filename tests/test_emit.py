@@ -26,6 +26,9 @@ from derive.printers.octave import OctavePrinter
 from derive.program import Program, lambdify
 
 ROOT = Path(__file__).resolve().parents[1]
+# Every function at 100 points in three targets: the long check, left out of make test-fast
+# (tests/test_names.py still compiles and runs emitted code there).
+pytestmark = pytest.mark.slow
 MANIFEST = json.loads((ROOT / "generated" / "manifest.json").read_text())
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-Wshadow", "-O2"]
 POINTS = 100

@@ -108,6 +108,7 @@ def test_classical_recursion_is_algorithm_232_for_a_prismatic_chain_with_motors(
     assert trig_equal(classical.tau, lie.tau)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model_id", ["puma560"])
 def test_classical_recursion_is_algorithm_232_at_random_states(model_id):
     model = numeric(load(model_id))

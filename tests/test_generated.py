@@ -33,6 +33,7 @@ def regenerated(tmp_path_factory):
     return _tree(out), run.stderr, folder
 
 
+@pytest.mark.slow
 def test_generated_folder_is_up_to_date(regenerated):
     """Fails when generated/ is stale: run `make derive` and commit the result."""
     fresh, _, _ = regenerated
@@ -42,6 +43,7 @@ def test_generated_folder_is_up_to_date(regenerated):
     assert not stale, f"stale generated files (run `make derive`): {stale}"
 
 
+@pytest.mark.slow
 def test_cli_generation_reports_and_leaves_no_staging_folders(regenerated):
     fresh, stderr, folder = regenerated
     assert f"wrote {len(fresh) - 1} files" in stderr  # and the marker that lists them

@@ -90,6 +90,7 @@ def _build(tmp: Path, points: int, flags: list[str]) -> Path:
     return exe
 
 
+@pytest.mark.slow
 def test_every_function_under_address_and_undefined_behaviour_sanitizers(tmp_path):
     exe = _build(tmp_path, 200, ["-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
                                  "-fno-omit-frame-pointer"])

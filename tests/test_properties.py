@@ -20,6 +20,7 @@ independent numpy implementations of tests/test_dynamics_reference.py:
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import sympy as sp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -105,6 +106,7 @@ def _quat_matrix(qt) -> np.ndarray:
                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
+@pytest.mark.slow
 @PROPS
 @given(chains, state)
 def test_every_kinematics_form_agrees_with_numpy(joints, seed):
@@ -162,6 +164,7 @@ def _lagrange_np(ch, q, qd, qdd, h=1e-5) -> np.ndarray:
     return M @ qdd + Mdot @ qd - dT + dU
 
 
+@pytest.mark.slow
 @PROPS
 @given(chains, state)
 def test_dynamics_properties(joints, seed):

@@ -10,6 +10,7 @@ import random
 import subprocess
 
 import numpy as np
+import pytest
 import sympy as sp
 from hypothesis import HealthCheck, given, settings
 
@@ -22,6 +23,7 @@ from test_dynamics_reference import crba_np, num_chain, rnea_np
 from test_properties import ANGLES, AXES, _f, _rel, _states, chain_text, chains, floated, state
 
 
+@pytest.mark.slow
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(chains, state)
 def test_mdot_minus_2c_is_skew(joints, seed):
@@ -51,6 +53,7 @@ def _random_joints(rng: random.Random, n: int) -> list[dict]:
 EMITTED_CHAINS = 20
 
 
+@pytest.mark.slow
 def test_emitted_c_of_random_chains(tmp_path):
     """EMITTED_CHAINS chains of 2–7 joints: τ and M emitted as C (strict flags), one library, vs numpy."""
     rng = random.Random(2026)

@@ -9,6 +9,7 @@ import math
 import warnings
 
 import numpy as np
+import pytest
 import sympy as sp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -115,6 +116,7 @@ SYMBOLIC = settings(max_examples=12, deadline=None, suppress_health_check=[Healt
 NUMERIC = settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
+@pytest.mark.slow
 @SYMBOLIC
 @given(st.lists(joint_local, min_size=2, max_size=4))
 def test_local_chain_all_forms_agree_symbolically(joints):

@@ -41,6 +41,7 @@ def test_parameter_names_and_order():
     assert names[20:] == ["IA1", "MA1", "IA2", "MA2"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("which", ["puma560", "rpr"])
 def test_regressor_times_parameters_is_tau_at_random_states(which):
     model = numeric(load("puma560")) if which == "puma560" else load_model_text(RPR, "<rpr>")

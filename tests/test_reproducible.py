@@ -154,6 +154,7 @@ def _compare(files: dict[str, bytes]) -> None:
     assert not differ, f"written differently with {_conditions(above_baseline())}:\n" + "\n".join(differ)
 
 
+@pytest.mark.slow
 def test_trajectories_figures_and_scaling_plot_on_another_cpu(tmp_path):
     files = _regenerate("trajectories", tmp_path)
     assert {"trajectories/line_elbow_up.csv", "trajectories/fig3_07_line_velocities.png",
@@ -161,6 +162,7 @@ def test_trajectories_figures_and_scaling_plot_on_another_cpu(tmp_path):
     _compare(files)
 
 
+@pytest.mark.slow
 def test_thesis_diff_on_another_cpu(tmp_path):
     """The witness points are chosen by double-precision magnitudes at random points: the choice
     must not hang on the last bits."""

@@ -229,6 +229,7 @@ def test_all_kl_entries_and_the_worked_examples_match(results):
 
 # --- generated files and the command -----------------------------------------------
 
+@pytest.mark.slow
 def test_generated_thesis_files_are_current(results):
     for name, text in outputs.products().items():
         path = ROOT / "generated" / name

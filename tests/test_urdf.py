@@ -327,6 +327,7 @@ def test_octave_and_casadi_outputs_of_a_urdf_robot_match_pinocchio(tmp_path):
         assert _relative(row[:3], tau) <= TOLERANCE and _relative(row[3:].reshape(3, 3), M) <= TOLERANCE
 
 
+@pytest.mark.slow
 def test_emit_identification_and_derivatives_of_a_urdf_robot(tmp_path):
     """`derive emit --quantities base_regressor,dtau_dq,dtau_dqd,jacobian_dot` on a URDF with rpy
     (the floating-point route to the base parameters): Yb β = τ and the derivatives against central
