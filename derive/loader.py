@@ -18,7 +18,6 @@ import os
 import re
 import stat
 import tomllib
-import unicodedata
 import warnings
 from itertools import combinations
 from pathlib import Path
@@ -28,7 +27,7 @@ import sympy as sp
 from . import geometry as g
 from . import quaternion as quat
 from .expr import ExpressionError, NumberText, parse_expression, symbol
-from .messages import clipped, one_line, quoted, shown
+from .messages import ascii_letters, clipped, one_line, quoted, shown
 from .model import (DH_CONVENTIONS, JOINT_TYPES, REVOLUTE, BaseForm, DHForm, Joint, Link,
                     LocalForm, Matrix, Model, ModelError, Motor, axis_lines_agree, dh_home,
                     home_frames, local_from_base, vanishes)
@@ -64,11 +63,6 @@ def is_identifier(text) -> bool:
     return isinstance(text, str) and ID_PATTERN.fullmatch(text) is not None
 
 
-# letters NFKD does not decompose into a base letter and marks
-_LETTERS = {"ß": "ss", "æ": "ae", "Æ": "AE", "ø": "o", "Ø": "O", "œ": "oe", "Œ": "OE", "ł": "l", "Ł": "L",
-            "đ": "d", "Đ": "D", "þ": "th", "Þ": "Th", "ı": "i"}
-
-
 def identifier_from(name: str) -> str:
     """A model id made from any text (a URDF robot name), deterministically.
 
@@ -79,8 +73,7 @@ def identifier_from(name: str) -> str:
     """
     if is_identifier(name):
         return name
-    letters = "".join(_LETTERS.get(c, c) for c in unicodedata.normalize("NFKD", name[:4 * MAX_ID])
-                      if not unicodedata.combining(c))
+    letters = ascii_letters(name[:4 * MAX_ID])
     text = re.sub(r"[^A-Za-z0-9]+", "_", letters).strip("_")
     if text[:1].isdigit():
         text = f"{ID_FALLBACK}_{text}"

@@ -11,9 +11,10 @@ guard on a whole message before it is printed.
 
 from __future__ import annotations
 
+import unicodedata
 from typing import Any
 
-__all__ = ["LIMIT", "LINE_LIMIT", "clipped", "quoted", "shown", "one_line", "listing"]
+__all__ = ["LIMIT", "LINE_LIMIT", "ascii_letters", "clipped", "quoted", "shown", "one_line", "listing"]
 
 LIMIT = 80  # characters of one piece of user text in a message
 LINE_LIMIT = 1000  # characters of a whole message line
@@ -82,3 +83,15 @@ def one_line(message: str, limit: int = LINE_LIMIT) -> str:
     """The last guard before printing: no control characters (backslashes are left as they
     are, since the pieces were escaped already) and at most ``limit`` characters."""
     return _cut(message, limit, backslash=False)
+
+
+# letters NFKD does not decompose into a base letter and marks
+_LETTERS = {"ß": "ss", "æ": "ae", "Æ": "AE", "ø": "o", "Ø": "O", "œ": "oe", "Œ": "OE", "ł": "l", "Ł": "L",
+            "đ": "d", "Đ": "D", "þ": "th", "Þ": "Th", "ı": "i"}
+
+
+def ascii_letters(text: str) -> str:
+    """``text`` with accents dropped and the common ligatures spelt out (``Straße`` -> ``Strasse``);
+    what is still not ASCII is left for the caller's rule (ids and code names replace it)."""
+    return "".join(_LETTERS.get(c, c) for c in unicodedata.normalize("NFKD", text)
+                   if not unicodedata.combining(c))

@@ -24,10 +24,11 @@ from __future__ import annotations
 
 import itertools
 import re
-import unicodedata
 from dataclasses import dataclass
 
 import sympy as sp
+
+from .messages import ascii_letters
 
 # A name every target accepts: ASCII, starting with a letter, at most 48
 # characters (MATLAB's limit is 63; the rest is room for a suffix).
@@ -131,7 +132,7 @@ def sanitise(name: str) -> str:
     Accents are dropped (``é`` → ``e``), other characters become ``_``; the
     result is at most :data:`STEM_LENGTH` long, so that suffixes still fit.
     """
-    ascii_text = unicodedata.normalize("NFKD", str(name)).encode("ascii", "ignore").decode("ascii")
+    ascii_text = ascii_letters(str(name)).encode("ascii", "ignore").decode("ascii")
     stem = re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9_]", "_", ascii_text)).strip("_")
     if not stem or not stem[0].isalpha():
         stem = "v" + ("_" + stem if stem else "")
