@@ -17,10 +17,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from derive.catalog import dynamics_functions, kinematics_functions  # noqa: E402
-from derive.emit import emit_c, emit_casadi, emit_octave  # noqa: E402
-from derive.loader import load  # noqa: E402
-from derive.model import inertial_symbols, numeric, symbolic_inertia  # noqa: E402
-from derive.passes import lower  # noqa: E402
+from derive.codegen.emit import emit_c, emit_casadi, emit_octave  # noqa: E402
+from derive.models.loader import load  # noqa: E402
+from derive.models.model import inertial_symbols, numeric, symbolic_inertia  # noqa: E402
+from derive.codegen.passes import lower  # noqa: E402
 
 
 def run(model, kinematics: bool) -> dict[str, float]:

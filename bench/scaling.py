@@ -1,6 +1,6 @@
 """Derivation time against the number of joints: `make bench`.
 
-For the random chains of the scaling study (derive/scaling.py, n = 2 … 12),
+For the random chains of the scaling study (derive/reports/scaling.py, n = 2 … 12),
 times the derivation of τ, M and g (recursion, CSE, factoring) and prints it
 next to the op counts.  Times are not deterministic, so they go to
 build/scaling_times.csv and build/scaling_times.png, not to generated/.
@@ -15,10 +15,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from derive import scaling  # noqa: E402
+from derive.reports import scaling
 from derive.catalog import dynamics_functions  # noqa: E402
-from derive.passes import lower  # noqa: E402
-from derive.plots import _png, _pyplot  # noqa: E402
+from derive.codegen.passes import lower  # noqa: E402
+from derive.reports.plots import _png, _pyplot  # noqa: E402
 
 
 def main() -> None:

@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from derive.catalog import functions as catalog  # noqa: E402
-from derive.program import Program, lambdify  # noqa: E402
+from derive.algebra.program import Program, lambdify  # noqa: E402
 
 INPUTS, PASSES, REPEATS = 1024, 20, 9  # each repeat calls every input PASSES times (a few ms)
 FUNCTIONS = ["puma560_tau", "puma560_m", "puma560_g", "puma560_fk", "puma560_sym_tau", "thesis_puma_ke",
@@ -302,8 +302,8 @@ def urdf_arm(tmp: Path):
 
     from derive import cli
     from derive.catalog import dynamics_functions, kinematics_functions
-    from derive.model import numeric
-    from derive.urdf import load_urdf
+    from derive.models.model import numeric
+    from derive.models.urdf import load_urdf
 
     try:
         files = metadata.files("example-robot-data") or []
@@ -346,8 +346,8 @@ def main() -> None:
             t_cg = time_casadi_c(entry, fn, F, tmp)
             print(f"{name:<24} {o3:>9.1f} {o2:>8.1f} {t_cg:>9.1f} {t_cg / o3:>6.1f} {t_call:>11.0f} "
                   f"{t_call / o3:>6.0f} {t_lambdify:>9.0f} {t_lambdify / o3:>6.0f}")
-        from derive.loader import load
-        from derive.model import numeric
+        from derive.models.loader import load
+        from derive.models.model import numeric
         print("\nPinocchio C++ (header-only, -O3), same model numbers, same machine:")
         robots = [(numeric(load("puma560")), "puma560")] + ([(arm[0], "xarm7")] if arm else [])
         for model, prefix in robots:

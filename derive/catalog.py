@@ -8,16 +8,17 @@ from __future__ import annotations
 
 import sympy as sp
 
-from . import dynamics as dyn
-from . import kinematics as kin
-from .ik import BRANCHES, planar_ik, planar_ik_motion
-from .ir import Function, Input, Output
-from .loader import load
-from .model import Model, inertial_symbols, numeric, symbolic_inertia
-from .program import Program
-from .base_parameters import base_regressor
-from .derivatives import dtau_dq, dtau_dqd, jacobian_dot
-from .regressor import regressor
+from derive import dynamics as dyn
+from derive import kinematics as kin
+from derive.kinematics.ik import BRANCHES, planar_ik, planar_ik_motion
+from derive.codegen.ir import Function, Input, Output
+from derive.models.loader import load
+from derive.models.model import Model, inertial_symbols, numeric, symbolic_inertia
+from derive.algebra.program import Program
+from derive.dynamics.base_parameters import base_regressor
+from derive.dynamics.derivatives import dtau_dq, dtau_dqd
+from derive.kinematics.derivatives import jacobian_dot
+from derive.dynamics.regressor import regressor
 
 Matrix = sp.ImmutableMatrix
 # identification and derivatives (issue 10): emitted for the two planar arms and the PUMA 560

@@ -3,7 +3,7 @@
 Errors in user input (model files, options) print one line naming the file and
 field and exit with status 2; ``--debug`` shows the traceback instead.  User
 text in messages and in printed summaries (names, paths) is escaped and cut by
-:mod:`derive.messages`, so that no file can write control characters to the
+:mod:`derive.algebra.messages`, so that no file can write control characters to the
 terminal.
 """
 
@@ -17,14 +17,14 @@ from pathlib import Path
 
 import sympy as sp
 
-from . import kinematics as kin
-from .expr import ExpressionError, parse_expression
-from .loader import ID_PATTERN, available_models, is_identifier, load
-from .messages import clipped, one_line, quoted, shown
-from .model import Model, ModelError, numeric
-from .notation import matrix_entries, step_entries, thesis_text
-from .output import OutputError, check_target, write_tree
-from .printers.base import UnprintableError
+from derive import kinematics as kin
+from derive.algebra.expr import ExpressionError, parse_expression
+from derive.models.loader import ID_PATTERN, available_models, is_identifier, load
+from derive.algebra.messages import clipped, one_line, quoted, shown
+from derive.models.model import Model, ModelError, numeric
+from derive.reports.notation import matrix_entries, step_entries, thesis_text
+from derive.codegen.output import OutputError, check_target, write_tree
+from derive.codegen.printers.base import UnprintableError
 
 EXIT_USAGE = 2
 METHODS = ("Ke", "Kl", "Kq", "fk", "dh", "poe")
@@ -34,7 +34,7 @@ EMIT_EXTRA = ("frames", "jacobian_dot", "regressor", "base_regressor", "dtau_dq"
 
 
 class UsageError(Exception):
-    """A bad command line; the message quotes user text with :func:`derive.messages.shown`."""
+    """A bad command line; the message quotes user text with :func:`derive.algebra.messages.shown`."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -203,8 +203,8 @@ def cmd_fk(args) -> int:
 
 
 def cmd_dynamics(args) -> int:
-    from . import dynamics as dyn
-    from .notation import grouped, thesis_dynamics_text
+    from derive import dynamics as dyn
+    from derive.reports.notation import grouped, thesis_dynamics_text
 
     m = robot_model(args.model)
     if args.numeric:
@@ -234,7 +234,7 @@ def cmd_dynamics(args) -> int:
 
 
 def cmd_generate(out: Path) -> int:
-    from .generate import generate
+    from derive.generate import generate
 
     files = generate(out, progress=lambda msg: print(f"derive: {msg}", file=sys.stderr))
     print(f"derive: wrote {len(files)} files to {clipped(out, 200)}", file=sys.stderr)
@@ -251,7 +251,7 @@ def robot_model(ref: str, base: str | None = None, tip: str | None = None, model
     line on stderr saying so (unless ``model_id`` is given).
     """
     if str(ref).lower().endswith(".urdf"):
-        from .urdf import load_urdf
+        from derive.models.urdf import load_urdf
 
         chain = load_urdf(ref, base=base, tip=tip, model_id=model_id)
         if model_id is None and chain.id_was_derived:
@@ -265,8 +265,8 @@ def robot_model(ref: str, base: str | None = None, tip: str | None = None, model
 
 
 def cmd_emit(args) -> int:
-    from .catalog import dynamics_functions, kinematics_functions
-    from .emit import emit_all
+    from derive.catalog import dynamics_functions, kinematics_functions
+    from derive.codegen.emit import emit_all
 
     wanted = [q.strip() for q in args.quantities.split(",") if q.strip()]
     unknown = [q for q in wanted if q not in EMIT_QUANTITIES + EMIT_EXTRA]
@@ -292,7 +292,7 @@ def cmd_emit(args) -> int:
         fns += dynamics_functions(model, model.id, (quantity,), motors=True)
     files = emit_all(fns, say, prefix="")
     if "base_regressor" in wanted:  # the β that multiply Y_b: their formulas in π, and values for this robot
-        from .base_parameters import markdown
+        from derive.reports.base_parameters import markdown
         files["base_parameters.md"] = markdown(model)
     write_tree(files, args.out, protected)
     say(f"wrote {len(files)} files to {clipped(args.out, 200)}")
@@ -300,7 +300,7 @@ def cmd_emit(args) -> int:
 
 
 def cmd_base_parameters(args) -> int:
-    from .base_parameters import markdown
+    from derive.reports.base_parameters import markdown
 
     print(markdown(numeric(robot_model(args.robot, args.base, args.tip))), end="")
     return 0
@@ -308,7 +308,7 @@ def cmd_base_parameters(args) -> int:
 
 def cmd_thesis_diff(args) -> int:
     """Summary of the thesis diff.  Thesis errors are findings (exit 0); a failing check exits 1."""
-    from .thesis.outputs import results, summary_table
+    from derive.thesis.outputs import results, summary_table
 
     try:
         rs = results()

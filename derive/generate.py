@@ -1,7 +1,7 @@
 """`make derive`: regenerate everything under generated/ from the shipped models.
 
 All products are computed in memory first, then written by
-:func:`derive.output.write_tree`: into a sibling folder, swapped in atomically
+:func:`derive.codegen.output.write_tree`: into a sibling folder, swapped in atomically
 only when every one of them succeeded, so an error, Ctrl-C or a kill leaves
 the previous generated/ as it was.  Output is deterministic:
 models in sorted order, no timestamps, no tool versions.
@@ -12,18 +12,18 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from .loader import available_models, load, load_model
-from .model import numeric
-from .base_parameters import markdown as base_parameters_md
-from .catalog import IDENTIFIED, functions
-from .emit import emit_all
-from .report import dynamics_report, kinematics_report
-from .opcount import ops_md
-from .output import check_target, write_tree
-from .plots import figures
-from .scaling import products as scaling_products
-from .thesis.outputs import products as thesis_products
-from .trajectory import products as trajectory_products
+from derive.models.loader import available_models, load, load_model
+from derive.models.model import numeric
+from derive.reports.base_parameters import markdown as base_parameters_md
+from derive.catalog import IDENTIFIED, dynamics_functions, functions
+from derive.codegen.emit import emit_all
+from derive.reports.markdown import dynamics_report, kinematics_report
+from derive.reports.ops import ops_md
+from derive.codegen.output import check_target, write_tree
+from derive.reports.plots import figures
+from derive.reports.scaling import products as scaling_products
+from derive.thesis.outputs import products as thesis_products
+from derive.reports.trajectory import products as trajectory_products
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 CLOSED_FORM_DOF = 2  # arms small enough for a readable printed τ
@@ -47,7 +47,7 @@ def products(progress: Callable[[str], None] = lambda _: None) -> dict[str, str 
     progress("operation counts")
     out["ops.md"] = ops_md(out["manifest.json"])
     progress("scaling study: random chains of 2 to 12 joints")
-    out.update(scaling_products())
+    out.update(scaling_products(lambda model, quantities: dynamics_functions(model, model.id, quantities)))
     progress("thesis diff: checking every transcribed formula")
     out.update(thesis_products())
     progress("trajectories of thesis 3.3-3.4: joint motion, torques, figures")

@@ -15,12 +15,13 @@ import pytest
 import sympy as sp
 
 from derive import dynamics as dyn
-from derive.base_parameters import base_parameters, base_regressor, formula_text, markdown
-from derive.loader import load, load_model_text
-from derive.model import numeric
-from derive.program import Program, lambdify
-from derive.regressor import parametrised, regressor
-from derive.trig import trig_equal
+from derive.dynamics.base_parameters import base_parameters, base_regressor
+from derive.reports.base_parameters import formula_text, markdown
+from derive.models.loader import load, load_model_text
+from derive.models.model import numeric
+from derive.algebra.program import Program, lambdify
+from derive.dynamics.regressor import parametrised, regressor
+from derive.algebra.trig import trig_equal
 from test_fast_recursion import RPR
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -170,7 +171,7 @@ def test_numeric_route_agrees_with_the_exact_one(which):
 
 
 def test_urdf_with_rpy_takes_the_numeric_route(tmp_path):
-    from derive.urdf import load_urdf
+    from derive.models.urdf import load_urdf
 
     urdf = """<robot name="r"><link name="b"/>
       <link name="l1"><inertial><mass value="1.5"/><origin xyz="0.1 0.02 0"/>

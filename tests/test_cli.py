@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 import sympy as sp
 
-from derive.expr import parse_expression, symbol
+from derive.algebra.expr import parse_expression, symbol
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ["puma560", "siciliano_planar2", "thesis_planar2", "thesis_puma"]

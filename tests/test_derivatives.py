@@ -12,11 +12,12 @@ import sympy as sp
 
 from derive import dynamics as dyn
 from derive import kinematics as kin
-from derive.derivatives import dtau_dq, dtau_dqd, jacobian_dot, tau_derivatives
-from derive.loader import load, load_model_text
-from derive.model import numeric, substitute
-from derive.program import Program, lambdify
-from derive.trig import trig_equal
+from derive.dynamics.derivatives import dtau_dq, dtau_dqd, tau_derivatives
+from derive.kinematics.derivatives import jacobian_dot
+from derive.models.loader import load, load_model_text
+from derive.models.model import numeric, substitute
+from derive.algebra.program import Program, lambdify
+from derive.algebra.trig import trig_equal
 from test_dynamics_reference import num_chain, pinocchio_model, rnea_np
 from test_fast_recursion import RPR
 

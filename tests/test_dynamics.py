@@ -1,7 +1,7 @@
 """Newton–Euler (thesis 2.3.2) against Lagrange (2.3.3), proved exactly, and the
 structural properties of the equations of motion.
 
-Exact proofs use derive.trig (reduction modulo cos² + sin² − 1).  Expected
+Exact proofs use derive.algebra.trig (reduction modulo cos² + sin² − 1).  Expected
 closed forms are the thesis's printed ones (3.2.1, 3.2.2) and Siciliano's
 (7.3.2), typed in; the numeric checks of 6- and 7-DOF chains use a Lagrangian
 built here with CasADi's automatic differentiation from the raw model numbers.
@@ -16,13 +16,13 @@ from hypothesis import strategies as st
 
 from derive import dynamics as dyn
 from derive import kinematics as kin
-from derive.expr import parse_expression
-from derive.lagrange import lagrange
-from derive.loader import load, load_model_text
-from derive.model import numeric
-from derive.program import Program, lambdify
-from derive.rnea import rnea
-from derive.trig import trig_equal, trig_is_zero
+from derive.algebra.expr import parse_expression
+from derive.dynamics.lagrange import lagrange
+from derive.models.loader import load, load_model_text
+from derive.models.model import numeric
+from derive.algebra.program import Program, lambdify
+from derive.dynamics.newton_euler import rnea
+from derive.algebra.trig import trig_equal, trig_is_zero
 
 
 def thesis_names(model):

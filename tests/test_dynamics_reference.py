@@ -1,6 +1,6 @@
 """Inverse dynamics, mass matrix and gravity torques checked against references.
 
-Our symbolic τ (derive.dynamics / derive.rnea), M and G are lambdified and
+Our symbolic τ (derive.dynamics / derive.dynamics.newton_euler), M and G are lambdified and
 compared at random states with
 
 1. an independent plain-numpy implementation written here from the textbook
@@ -33,12 +33,13 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from derive import dynamics, kinematics
-from derive.loader import load, load_model_text
-from derive.model import Model, inertial_symbols, numeric, symbolic_inertia
-from derive.program import Program, as_identifiers
+from derive import dynamics
+from derive import kinematics
+from derive.models.loader import load, load_model_text
+from derive.models.model import Model, inertial_symbols, numeric, symbolic_inertia
+from derive.algebra.program import Program, as_identifiers
 from sympy.printing.numpy import NumPyPrinter
-from derive.rnea import rnea
+from derive.dynamics.newton_euler import rnea
 
 try:
     import pinocchio as pin
@@ -449,8 +450,8 @@ def derive_case(name: str) -> Case:
     home frames) makes the closed forms grow exponentially with the number of
     links (SymPy distributes every rational coefficient over the sums: about
     4·10⁵ operations at 4 DOF), so the recursion is recorded as a straight-line
-    :class:`~derive.program.Program` whose assignments are the lambdified
-    code's common subexpressions, as :func:`derive.program.lambdify` does (the
+    :class:`~derive.algebra.program.Program` whose assignments are the lambdified
+    code's common subexpressions, as :func:`derive.algebra.program.lambdify` does (the
     same recursion, with named intermediates).
     """
     model = model_by_name(name)

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from derive.loader import load_model_text
+from derive.models.loader import load_model_text
 from test_dynamics_reference import crba_np, gravity_np, num_chain, rnea_np
 
 ROOT = Path(__file__).resolve().parents[1]

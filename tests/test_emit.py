@@ -18,12 +18,12 @@ import pytest
 import sympy as sp
 
 from derive.catalog import functions
-from derive.names import allocate
-from derive.passes import lower
-from derive.printers.c import CPrinter
-from derive.printers.casadi import CasadiPrinter
-from derive.printers.octave import OctavePrinter
-from derive.program import Program, lambdify
+from derive.codegen.names import allocate
+from derive.codegen.passes import lower
+from derive.codegen.printers.c import CPrinter
+from derive.codegen.printers.casadi import CasadiPrinter
+from derive.codegen.printers.octave import OctavePrinter
+from derive.algebra.program import Program, lambdify
 
 ROOT = Path(__file__).resolve().parents[1]
 # Every function at 100 points in three targets: the long check, left out of make test-fast
@@ -226,8 +226,8 @@ def test_printers_print_exact_strings():
 def test_c_layout_of_a_small_function_is_exact():
     """Reads into named locals, temporaries, outputs and the signature of a two-line function, character
     for character."""
-    from derive.emit import emit_c
-    from derive.ir import Function, Input, Output
+    from derive.codegen.emit import emit_c
+    from derive.codegen.ir import Function, Input, Output
 
     a, b = sp.symbols("a b", real=True)
     fn = Function("demo_fk", "demo", "fk", "A demo.", (Input("q", (a,)), Input("p", (b,))),
@@ -246,7 +246,7 @@ def test_c_layout_of_a_small_function_is_exact():
 
 
 def test_operation_counts_follow_the_printed_code():
-    from derive.passes import count_ops
+    from derive.codegen.passes import count_ops
 
     x, y, z = sp.symbols("x y z", real=True)
 

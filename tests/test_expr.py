@@ -1,4 +1,4 @@
-"""Tests of derive.expr: exact numbers, the whitelist, and hostile input."""
+"""Tests of derive.algebra.expr: exact numbers, the whitelist, and hostile input."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pytest
 import sympy as sp
 from hypothesis import given, settings, strategies as st
 
-from derive.expr import CONSTANTS, FUNCTIONS, ExpressionError, parse_expression, symbol
+from derive.algebra.expr import CONSTANTS, FUNCTIONS, ExpressionError, parse_expression, symbol
 
 x, y, L2, D4 = (symbol(n) for n in ("x", "y", "L2", "D4"))
 SYMS = {"x": x, "y": y, "L2": L2, "D4": D4}

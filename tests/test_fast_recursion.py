@@ -2,7 +2,7 @@
 
 ``derive.dynamics`` emits the classical arrangement (ω, ω̇, classical
 acceleration, U = [ω̇] + [ω]², inertia terms through U).  Here it is proved
-equal to algorithm 2.3.2 as written in the thesis (``derive.rnea.newton_euler``):
+equal to algorithm 2.3.2 as written in the thesis (``derive.dynamics.newton_euler.newton_euler``):
 piece by piece with generic symbols (one body, one step), then for whole arms
 symbolically, then numerically at random states for the PUMA 560 and random
 chains with prismatic joints and motors.  The structured transforms, the
@@ -16,13 +16,13 @@ import pytest
 import sympy as sp
 
 from derive import dynamics as dyn
-from derive.geometry import homogeneous, inverse_transform, rot
-from derive.loader import load, load_model_text
-from derive.model import Link, joint_frame_link, numeric
-from derive.passes import _Factoring, count_ops
-from derive.rnea import Chain, _body_wrench, newton_euler, newton_euler_classical, velocity_matrix
-from derive.spatial import Ad, ad_star, link_inertia, twist_to_child, wrench_to_parent
-from derive.trig import trig_equal
+from derive.algebra.geometry import homogeneous, inverse_transform, rot
+from derive.models.loader import load, load_model_text
+from derive.models.model import Link, joint_frame_link, numeric
+from derive.codegen.passes import _Factoring, count_ops
+from derive.dynamics.newton_euler import Chain, _body_wrench, newton_euler, newton_euler_classical, velocity_matrix
+from derive.algebra.spatial import Ad, ad_star, link_inertia, twist_to_child, wrench_to_parent
+from derive.algebra.trig import trig_equal
 
 
 def _vec(name):

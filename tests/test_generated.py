@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from derive import output as gen
+from derive.codegen import output as gen
 
 ROOT = Path(__file__).resolve().parents[1]
 GENERATED = ROOT / "generated"

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from derive.loader import load
-from derive.model import inertial_symbols, numeric, symbolic_inertia
+from derive.models.loader import load
+from derive.models.model import inertial_symbols, numeric, symbolic_inertia
 
 ROOT = Path(__file__).resolve().parents[1]
 MANIFEST = json.loads((ROOT / "generated" / "manifest.json").read_text())["functions"]

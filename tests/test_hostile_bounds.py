@@ -35,7 +35,7 @@ from typing import Callable
 
 import pytest
 
-from derive.loader import MAX_DOF, MAX_FILE_BYTES, MAX_ID, MAX_TOML_BYTES
+from derive.models.bounds import MAX_DOF, MAX_FILE_BYTES, MAX_ID, MAX_TOML_BYTES
 
 ROOT = Path(__file__).resolve().parents[1]
 MEMORY_BYTES = 2 * 1024**3

@@ -17,8 +17,8 @@ from pathlib import Path
 import pytest
 
 from derive import cli
-from derive.expr import ExpressionError, parse_notation
-from derive.loader import MAX_DOF, MAX_FILE_BYTES, MAX_TOML_BYTES
+from derive.algebra.expr import ExpressionError, parse_notation
+from derive.models.bounds import MAX_DOF, MAX_FILE_BYTES, MAX_TOML_BYTES
 
 ROOT = Path(__file__).resolve().parents[1]
 MARKER = "PWNED_MARKER"

@@ -5,8 +5,8 @@ import pytest
 import sympy as sp
 
 from derive import kinematics as kin
-from derive.ik import BRANCHES, planar_ik
-from derive.loader import load
+from derive.kinematics.ik import BRANCHES, planar_ik
+from derive.models.loader import load
 
 
 @pytest.mark.parametrize("branch", BRANCHES)

@@ -14,12 +14,13 @@ import dataclasses
 import pytest
 import sympy as sp
 
-from derive import loader
-from derive import quaternion as quat
-from derive.expr import symbol
-from derive.loader import (MAX_DOF, MAX_TOML_BYTES, available_models, load, load_model,
-                           load_model_text)
-from derive.model import ModelError, home_frames
+from derive.models import loader
+from derive.algebra import quaternion as quat
+from derive.algebra.expr import symbol
+from derive.models import bounds
+from derive.models.bounds import MAX_DOF, MAX_TOML_BYTES
+from derive.models.loader import available_models, load, load_model, load_model_text
+from derive.models.model import ModelError, home_frames
 
 PATH = "models/test_arm.toml"
 SHIPPED = ["puma560", "siciliano_planar2", "thesis_planar2", "thesis_puma"]
@@ -673,7 +674,7 @@ def test_dh_table_errors_name_the_field(edit, field):
     ("x" * 49, False), ("2arm", False), ("my-arm", False), ("", False), ("arm\n", False), ("ärm", False),
 ])
 def test_ids_are_exactly_the_identifier_pattern(text, ok):
-    assert loader.is_identifier(text) is ok
+    assert bounds.is_identifier(text) is ok
     if not ok and text:
         error(two(top=f'id = "{text}"'.replace("\n", "\\n")), "id", contains="is not an identifier")
 
@@ -690,9 +691,9 @@ def test_ids_are_exactly_the_identifier_pattern(text, ok):
     ("x\n\x1b[2Jy", "x_2Jy"),
 ])
 def test_robot_names_become_ids_deterministically(name, expected):
-    made = loader.identifier_from(name)
-    assert made == expected and loader.is_identifier(made)
-    assert loader.identifier_from(name) == made
+    made = bounds.identifier_from(name)
+    assert made == expected and bounds.is_identifier(made)
+    assert bounds.identifier_from(name) == made
 
 
 def test_only_regular_files_of_bounded_size_are_read(tmp_path):
@@ -700,9 +701,9 @@ def test_only_regular_files_of_bounded_size_are_read(tmp_path):
 
     small = tmp_path / "m.toml"
     small.write_bytes(b"x" * 10)
-    assert loader.read_model_file(small, 10) == b"x" * 10
+    assert bounds.read_model_file(small, 10) == b"x" * 10
     with pytest.raises(ModelError, match="over the 9-byte limit"):
-        loader.read_model_file(small, 9)
+        bounds.read_model_file(small, 9)
     fifo = tmp_path / "f.toml"
     os.mkfifo(fifo)
     with pytest.raises(ModelError, match=r"not a regular file \(a FIFO\)"):
@@ -710,11 +711,11 @@ def test_only_regular_files_of_bounded_size_are_read(tmp_path):
     with pytest.raises(ModelError, match=r"not a regular file \(a folder\)"):
         load(str(tmp_path))
     with pytest.raises(ModelError, match="cannot read file"):
-        loader.read_model_file("bad\0path")
+        bounds.read_model_file("bad\0path")
 
 
 def test_messages_escape_and_cut_user_text():
-    from derive.messages import clipped, one_line, quoted
+    from derive.algebra.messages import clipped, one_line, quoted
 
     assert quoted("a\x1b[2J\nb") == "'a\\x1b[2J\\nb'"
     assert quoted("it's") == '"it\'s"'

@@ -25,13 +25,14 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from derive.emit import emit_all
-from derive.ir import Function, Input, Output
-from derive.names import IDENTIFIER, RESERVED, allocate, internal_symbol, portable, sanitise
-from derive.printers.base import UnprintableError
-from derive.printers.c import CPrinter
-from derive.printers.casadi import CasadiPrinter
-from derive.printers.octave import OctavePrinter
+from derive.codegen.emit import emit_all
+from derive.codegen.ir import Function, Input, Output
+from derive.algebra.program import internal_symbol
+from derive.codegen.names import IDENTIFIER, RESERVED, allocate, portable, sanitise
+from derive.codegen.printers.base import UnprintableError
+from derive.codegen.printers.c import CPrinter
+from derive.codegen.printers.casadi import CasadiPrinter
+from derive.codegen.printers.octave import OctavePrinter
 
 ROOT = Path(__file__).resolve().parents[1]
 STRICT_C = ["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-Wshadow"]
@@ -332,7 +333,7 @@ def test_renaming_rules():
 
 
 def test_emitted_code_does_not_depend_on_the_hash_seed(tmp_path):
-    script = ("import sympy as sp, sys; from derive.emit import emit_all; from derive.ir import *\n"
+    script = ("import sympy as sp, sys; from derive.codegen.emit import emit_all; from derive.codegen.ir import *\n"
               "s = [sp.Symbol(n, real=True) for n in ('t0', 'int', 'x0', 'q', 'b', 'a', 'int_', '_fac0')]\n"
               "e = sp.Add(*[sp.cos(a) * b for a, b in zip(s, s[1:] + s[:1])])\n"
               "fn = Function('demo_fk', 'demo', 'fk', 'd', (Input('q', tuple(s)),), "

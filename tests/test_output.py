@@ -18,8 +18,9 @@ from pathlib import Path
 import pytest
 
 import derive
-from derive import cli, output
-from derive.output import MARKER, OutputError, check_target, write_tree
+from derive import cli
+from derive.codegen import output
+from derive.codegen.output import MARKER, OutputError, check_target, write_tree
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "derive" / "models" / "thesis_planar2.toml"

@@ -26,10 +26,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from derive import kinematics as kin
-from derive.dynamics import mass_matrix
-from derive.loader import load_model_text
-from derive.model import substitute
-from derive.rnea import Chain, newton_euler, newton_euler_classical
+from derive.dynamics.terms import mass_matrix
+from derive.models.loader import load_model_text
+from derive.models.model import substitute
+from derive.dynamics.newton_euler import Chain, newton_euler, newton_euler_classical
 from test_dynamics_reference import crba_np, fk_np, num_chain, rnea_np
 
 AXES = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (0, 0, -1), ("3/5", "4/5", 0), (0, "3/5", "-4/5"),

@@ -15,10 +15,10 @@ import sympy as sp
 from hypothesis import HealthCheck, given, settings
 
 from derive.catalog import dynamics_functions
-from derive.dynamics import coriolis_matrix, mass_matrix
-from derive.emit import emit_c
-from derive.loader import load_model_text
-from derive.passes import lower
+from derive.dynamics.terms import coriolis_matrix, mass_matrix
+from derive.codegen.emit import emit_c
+from derive.models.loader import load_model_text
+from derive.codegen.passes import lower
 from test_dynamics_reference import crba_np, num_chain, rnea_np
 from test_properties import ANGLES, AXES, _f, _rel, _states, chain_text, chains, floated, state
 

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from derive.quaternion import (
+from derive.algebra.quaternion import (
     Q, W, DualQuaternion, conj, dot, from_axis_angle, from_matrix, inverse, norm,
     norm2, pure, qmul, quat, rodrigues, rotate, scalar, skew, to_matrix, vector,
 )
-from derive.trig import trig_equal, trig_is_zero
+from derive.algebra.trig import trig_equal, trig_is_zero
 
 r0, rx, ry, rz, q0, qx, qy, qz, p0, px, py, pz = sp.symbols("r0 rx ry rz q0 qx qy qz p0 px py pz", real=True)
 R_ = quat(r0, rx, ry, rz)

@@ -15,9 +15,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from derive import kinematics as kin
-from derive import quaternion as quat
-from derive.loader import load_model_text
-from derive.trig import trig_equal
+from derive.algebra import quaternion as quat
+from derive.models.loader import load_model_text
+from derive.algebra.trig import trig_equal
 
 AXES = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (0, 0, -1), ("3/5", "4/5", 0), (0, "3/5", "-4/5"),
         ("2/3", "1/3", "2/3"), ("-2/7", "3/7", "6/7")]

@@ -14,11 +14,11 @@ import pytest
 import sympy as sp
 
 from derive import dynamics as dyn
-from derive.loader import load, load_model_text
-from derive.model import numeric
-from derive.program import Program
-from derive.regressor import NAMES, parameter_symbols, parametrised, regressor
-from derive.trig import trig_equal
+from derive.models.loader import load, load_model_text
+from derive.models.model import numeric
+from derive.algebra.program import Program
+from derive.dynamics.regressor import NAMES, parameter_symbols, parametrised, regressor
+from derive.algebra.trig import trig_equal
 from test_fast_recursion import RPR
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,7 +49,7 @@ def test_regressor_times_parameters_is_tau_at_random_states(which):
     Y, pi = regressor(model, program)
     _, _, values = parametrised(model)
     args = list(model.q) + list(model.qd) + list(model.qdd)
-    from derive.program import lambdify
+    from derive.algebra.program import lambdify
     f = lambdify(program, args, Y)
     tau = sp.lambdify(args, dyn.tau(model))
     p = np.array([float(values[s]) for s in pi])
@@ -70,7 +70,7 @@ def test_puma_regressor_matches_pinocchio():
     model = numeric(load("puma560"))
     program = Program()
     Y, pi = regressor(model, program)
-    from derive.program import lambdify
+    from derive.algebra.program import lambdify
     f = lambdify(program, [list(model.q), list(model.qd), list(model.qdd)], Y)
     pm = pin_model(model)
     data = pm.createData()

@@ -68,9 +68,9 @@ for name in ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "tanh"
     setattr(math, name, nudged_math(getattr(math, name)))
 files = {}
 if what == "trajectories":
-    from derive.plots import figures
-    from derive.scaling import plot_png
-    from derive.trajectory import products
+    from derive.reports.plots import figures
+    from derive.reports.scaling import plot_png
+    from derive.reports.trajectory import products
 
     files.update(products())
     files.update(figures())
@@ -202,7 +202,7 @@ def _decode(png: bytes) -> np.ndarray:
 
 @pytest.mark.parametrize("kind", ["palette", "truecolour", "transparent"])
 def test_png_encoder_round_trips_through_an_independent_decoder(kind):
-    from derive.png import encode
+    from derive.reports.png import encode
 
     rng = np.random.default_rng(3)
     h, w = 37, 53
@@ -224,15 +224,15 @@ def test_png_encoder_round_trips_through_an_independent_decoder(kind):
 
 
 def test_png_of_a_figure_is_smaller_than_stored_and_decodes_to_the_canvas():
-    from derive.plots import _png, _pyplot
+    from derive.reports.rendering import figure_png, pinned_pyplot
 
-    plt = _pyplot()
+    plt = pinned_pyplot()
     fig, ax = plt.subplots(figsize=(4, 3))
     ax.plot([0, 1, 2, 3], [0, 1, 0.5, 2], "o-", label="θ̇1")
     ax.legend()
     fig.canvas.draw()
     pixels = np.asarray(fig.canvas.buffer_rgba()).copy()
-    png = _png(fig)
+    png = figure_png(fig)
     plt.close(fig)
     assert np.array_equal(_decode(png), pixels)
     assert len(png) < pixels[:, :, :3].size / 8  # runs compress: far below the raw scanlines

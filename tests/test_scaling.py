@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from derive import scaling
+from derive.reports import scaling
 from derive.catalog import dynamics_functions
-from derive.passes import lower
-from derive.program import Program, lambdify
+from derive.codegen.passes import lower
+from derive.algebra.program import Program, lambdify
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -56,7 +56,7 @@ def test_tau_op_count_is_linear_in_n(table):
 
 def test_rows_rederived(table):
     for n in (3, 7):
-        row = scaling.counts(scaling.chain(n))
+        row = scaling.counts(scaling.chain(n), lambda m, qs: dynamics_functions(m, m.id, qs))
         assert {k: str(v) for k, v in row.items()} == table[n - 2]
 
 

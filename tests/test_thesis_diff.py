@@ -20,7 +20,7 @@ import pytest
 import sympy as sp
 
 from derive import cli
-from derive.expr import ExpressionError, parse_expression, symbol
+from derive.algebra.expr import ExpressionError, parse_expression, symbol
 from derive.thesis import check, outputs
 from derive.thesis.algebra import NotationError, Quat, as_matrix, compare, evaluate, quaternion_env
 

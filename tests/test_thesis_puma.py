@@ -8,10 +8,10 @@ import pytest
 import sympy as sp
 
 from derive import kinematics as kin
-from derive import quaternion as quat
-from derive.geometry import translation
-from derive.loader import load
-from derive.trig import trig_equal
+from derive.algebra import quaternion as quat
+from derive.algebra.geometry import translation
+from derive.models.loader import load
+from derive.algebra.trig import trig_equal
 
 PI = sp.pi
 

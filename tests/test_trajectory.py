@@ -15,11 +15,11 @@ import pytest
 import sympy as sp
 
 from derive import kinematics as kin
-from derive import trajectory as tr
-from derive.ik import BRANCHES
-from derive.loader import load
-from derive.model import numeric
-from derive.plots import arm_points
+from derive.reports import trajectory as tr
+from derive.kinematics.ik import BRANCHES
+from derive.models.loader import load
+from derive.models.model import numeric
+from derive.reports.plots import arm_points
 
 ROOT = Path(__file__).resolve().parents[1]
 GENERATED = ROOT / "generated"
@@ -205,7 +205,7 @@ def test_controller_refuses_bad_options(controller):
 def _exact_row(name: str, branch: str, t: sp.Rational) -> list[sp.Expr]:
     """One CSV row derived independently of the sampler: SymPy's closed forms at exact t, unevaluated."""
     from derive import dynamics as dyn
-    from derive.ik import planar_ik
+    from derive.kinematics.ik import planar_ik
 
     path, s = tr.PATHS[name], sp.Symbol("s", real=True)
     x, y = sp.Symbol("x", real=True), sp.Symbol("y", real=True)

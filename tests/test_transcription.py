@@ -5,7 +5,7 @@ tests check its form (every entry complete, every formula parseable, ids unique,
 the required formulas present, `printed` copied verbatim), never whether a
 formula is right.
 
-derive.expr.parse_expression only calls the functions of derive.expr.FUNCTIONS;
+derive.algebra.expr.parse_expression only calls the functions of derive.algebra.expr.FUNCTIONS;
 its `symbols` mapping supplies values for names and cannot add callable names.
 The notation calls of the transcription (qmul, skew, Ad, ...) are therefore
 checked with ``ast.parse(s, mode="eval")`` and a whitelist walk (nothing is
@@ -24,7 +24,7 @@ from pathlib import Path
 import pytest
 import sympy as sp
 
-from derive.expr import FUNCTIONS, ExpressionError, parse_expression
+from derive.algebra.expr import FUNCTIONS, ExpressionError, parse_expression
 
 DATA = Path(__file__).resolve().parents[1] / "derive" / "thesis" / "transcription.toml"
 # The thesis text lives in shared/ beside the repository (not redistributed with it).
@@ -165,7 +165,7 @@ def test_whitelist_rejects_what_it_should():
 
 
 def test_plain_formulas_parse_with_the_project_parser():
-    """Strings without notation calls go through derive.expr.parse_expression."""
+    """Strings without notation calls go through derive.algebra.expr.parse_expression."""
     checked = 0
     for ident, where, text in STRINGS:
         if calls(text) - set(FUNCTIONS):

@@ -20,11 +20,11 @@ import sympy as sp
 
 from derive import cli
 from derive import kinematics as kin
-from derive import quaternion as quat
-from derive.loader import load
-from derive.model import ModelError
-from derive.trig import trig_equal
-from derive.urdf import link_poses, load_urdf
+from derive.algebra import quaternion as quat
+from derive.models.loader import load
+from derive.models.model import ModelError
+from derive.algebra.trig import trig_equal
+from derive.models.urdf import link_poses, load_urdf
 
 pin = pytest.importorskip("pinocchio")
 
@@ -241,7 +241,7 @@ def test_branching_trees_need_a_tip(tmp_path):
 
 
 def test_huge_file_is_refused_before_parsing(tmp_path, monkeypatch):
-    from derive import urdf
+    from derive.models import urdf
     monkeypatch.setattr(urdf, "MAX_FILE_BYTES", 100)
     path = _write(tmp_path, ROBOT.format(type="revolute", axis="0 0 1", extra=" " * 200))
     with pytest.raises(ModelError, match="over the 100-byte limit"):
@@ -334,9 +334,9 @@ def test_emit_identification_and_derivatives_of_a_urdf_robot(tmp_path):
     differences of τ, through the emitted CasADi functions; base_parameters.md is written."""
     import importlib.util
 
-    from derive.base_parameters import base_parameters
-    from derive.model import numeric
-    from derive.regressor import parametrised
+    from derive.dynamics.base_parameters import base_parameters
+    from derive.models.model import numeric
+    from derive.dynamics.regressor import parametrised
 
     path = FIXTURES / "rpy_inertia.urdf"
     out = tmp_path / "out"

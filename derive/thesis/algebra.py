@@ -1,7 +1,7 @@
 """The values and notation calls of the thesis transcription, and how to compare them.
 
 Transcribed formulas (``derive/thesis/transcription.toml``) are parsed by
-:func:`derive.expr.parse_notation`, the whitelist parser of model files, with the
+:func:`derive.algebra.expr.parse_notation`, the whitelist parser of model files, with the
 calls below as its only functions (never ``eval``).  A parsed formula is one of
 
 * a SymPy scalar expression,
@@ -25,11 +25,11 @@ from typing import Any, Callable, Mapping
 import mpmath
 import sympy as sp
 
-from .. import geometry as geo
-from .. import quaternion as quatlib
-from .. import spatial
-from ..expr import ExpressionError, parse_notation
-from ..trig import reduce_trig, trig_is_zero
+from derive.algebra import geometry as geo
+from derive.algebra import quaternion as quatlib
+from derive.algebra import spatial
+from derive.algebra.expr import ExpressionError, parse_notation
+from derive.algebra.trig import reduce_trig, trig_is_zero
 
 __all__ = ["Quat", "NotationError", "evaluate", "FUNCTIONS", "as_matrix", "compare", "Comparison",
            "axis_env", "quaternion_env"]
@@ -41,7 +41,7 @@ class NotationError(ValueError):
 
 @dataclass(frozen=True)
 class Quat:
-    """A quaternion (q0, qx, qy, qz), scalar first (derive.quaternion's convention)."""
+    """A quaternion (q0, qx, qy, qz), scalar first (derive.algebra.quaternion's convention)."""
 
     m: sp.Matrix
     _op_priority = 20.0  # above SymPy matrices, so Matrix * Quat comes here

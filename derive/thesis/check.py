@@ -26,7 +26,7 @@ from typing import Any, Callable, Mapping
 
 import sympy as sp
 
-from .algebra import Comparison, NotationError, Quat, compare, evaluate
+from derive.thesis.algebra import Comparison, NotationError, Quat, compare, evaluate
 
 DATA = Path(__file__).resolve().parent / "transcription.toml"
 SECTION_MODULES = ("sections_2", "sections_23", "sections_31", "sections_314", "sections_32", "sections_33")

@@ -19,12 +19,12 @@ from functools import cache
 
 import sympy as sp
 
-from ..dynamics import forces, tau
-from ..loader import load
-from ..notation import grouped, trig_abbreviations
-from ..trig import reduce_trig
-from .algebra import Quat, trig_polynomial
-from .check import STATUSES, Result, run
+from derive.dynamics.terms import forces, tau
+from derive.models.loader import load
+from derive.reports.notation import grouped, trig_abbreviations
+from derive.algebra.trig import reduce_trig
+from derive.thesis.algebra import Quat, trig_polynomial
+from derive.thesis.check import STATUSES, Result, run
 
 
 @cache
@@ -202,7 +202,7 @@ def _is_remark(note: str) -> bool:
 # --- formulas.txt / formulas.tex --------------------------------------------------------
 
 def _kinematics():
-    from .sections_31 import Ke, Kl
+    from derive.thesis.sections_31 import Ke, Kl
     return [("3.1.2", "Ke", Ke()), ("3.1.3", "KL", Kl())]
 
 

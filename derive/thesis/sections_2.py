@@ -2,19 +2,19 @@
 groups, quaternions, and the direct geometric model.
 
 * 2.1.1: the rotation matrices against the engine's Rodrigues formula
-  (``derive.geometry.rot``), the product of the printed factor matrices against
+  (``derive.algebra.geometry.rot``), the product of the printed factor matrices against
   ``rpy_matrix``, the z-y-z Euler matrix against its factors, the gimbal-lock claims
   as claims about which angle combination (read from the entry) the matrix depends
   on, the 3-R wrist and its printed Euler angles against a wrist model built by
-  ``derive.loader`` and ``derive.kinematics``.
-* 2.1.2: equation (6) against ``derive.geometry.dh_modified`` (the thesis uses
+  ``derive.models.loader`` and ``derive.kinematics``.
+* 2.1.2: equation (6) against ``derive.algebra.geometry.dh_modified`` (the thesis uses
   the modified, Khalil-Kleinfinger convention: its d_j runs along x, its r_j along z).
 * 2.1.3: the group axioms, the printed defining condition of O(n) against
   orthogonality, SO(2), and the homogeneous transform and change of frame on generic
   elements (a general rotation and translation).
 * 2.1.4: the quaternion product is derived independently from Hamilton's
   multiplication table of the units (not from the vector form (20) that
-  ``derive.quaternion.qmul`` implements); Q(r) and W(r) are the matrices of left
+  ``derive.algebra.quaternion.qmul`` implements); Q(r) and W(r) are the matrices of left
   and right multiplication obtained from it; the identities (13)-(19), (25) are
   checked as claims in the notation.
 * 2.2.1: the printed product of the successive transforms of the thesis's PUMA-like
@@ -29,13 +29,13 @@ from functools import cache, reduce
 
 import sympy as sp
 
-from .. import geometry as geo
-from .. import kinematics
-from .. import loader
-from .. import quaternion as quatlib
-from ..expr import symbol
-from .algebra import NotationError, Quat, axis_env, compare, cross, evaluate, quaternion_env, rotation, vec
-from .check import Check, Verdict, claim, entry_by_id, expect, identity, printed_value, verdict_of
+from derive.algebra import geometry as geo
+from derive import kinematics
+from derive.models import loader
+from derive.algebra import quaternion as quatlib
+from derive.algebra.expr import symbol
+from derive.thesis.algebra import NotationError, Quat, axis_env, compare, cross, evaluate, quaternion_env, rotation, vec
+from derive.thesis.check import Check, Verdict, claim, entry_by_id, expect, identity, printed_value, verdict_of
 
 S = symbol
 PI = sp.pi

@@ -11,12 +11,12 @@ force system.  The thesis orders twists (ω, v) and wrenches (moment, force).
 spatial three-joint chain (two revolute joints on crossed axes and a slider,
 centres of mass off the axes): every printed step, fed with correct inputs,
 against link twists and accelerations obtained by differentiating the forward
-kinematics, the engine's recursion (derive.rnea) and the torques of Lagrange's
+kinematics, the engine's recursion (derive.dynamics.newton_euler) and the torques of Lagrange's
 equation built from the chain's energies (no recursion).  Equation (1) and the
 spatial inertia (2) are checked against the classical Newton and Euler laws.
 
 2.3.3 (Lagrange) is checked on the planar arm of the thesis (chapter 3.2):
-energies from derive.lagrange, M, C, G from the Newton–Euler recursion
+energies from derive.dynamics.lagrange, M, C, G from the Newton–Euler recursion
 (derive.dynamics), and the Christoffel symbols of the first kind obtained from
 Lagrange's equation itself.
 """
@@ -29,14 +29,17 @@ from types import SimpleNamespace
 
 import sympy as sp
 
-from .. import geometry as geo
-from .. import kinematics, lagrange, loader, spatial
-from ..dynamics import christoffel, coriolis_matrix, gravity_vector, mass_matrix
-from ..expr import symbol
-from ..rnea import rnea
-from ..trig import reduce_trig
-from .algebra import Comparison, NotationError, as_matrix, compare, evaluate, skew, vec
-from .check import (Check, Verdict, claim, entry_by_id, load_entries, not_checkable, printed_value, text_error,
+from derive.algebra import geometry as geo
+from derive import kinematics
+from derive.dynamics import lagrange
+from derive.models import loader
+from derive.algebra import spatial
+from derive.dynamics.terms import christoffel, coriolis_matrix, gravity_vector, mass_matrix
+from derive.algebra.expr import symbol
+from derive.dynamics.newton_euler import rnea
+from derive.algebra.trig import reduce_trig
+from derive.thesis.algebra import Comparison, NotationError, as_matrix, compare, evaluate, skew, vec
+from derive.thesis.check import (Check, Verdict, claim, entry_by_id, load_entries, not_checkable, printed_value, text_error,
                     verdict_of)
 
 # --- shared values ---------------------------------------------------------------------
@@ -297,7 +300,7 @@ def _planar_dynamics() -> SimpleNamespace:
 
 @cache
 def _euler_lagrange() -> sp.Matrix:
-    """Lagrange's equation for L = T − U of the planar arm (energies from derive.lagrange)."""
+    """Lagrange's equation for L = T − U of the planar arm (energies from derive.dynamics.lagrange)."""
     d = _planar_dynamics()
     return _lagrange_torques(d.model, d.T_kin, d.U)
 
@@ -420,7 +423,7 @@ def _adjoint_definition(entry: dict) -> Verdict:
     derived = _hat(spatial.Ad(_pose().G) * h)
     return verdict_of(_compare(printed, derived), derived, match_note=(
         "The definition, with h a 4×4 matrix of se(3): G h G⁻¹ is again in se(3) and is the matrix of the "
-        "twist Ad(G) h of the engine (derive.spatial.Ad), so (1) and the 6×6 form (2) agree."))
+        "twist Ad(G) h of the engine (derive.algebra.spatial.Ad), so (1) and the 6×6 form (2) agree."))
 
 
 @claim
@@ -445,10 +448,10 @@ def _adjoint_matrix_check(entry: dict) -> Verdict:
     derived = _tidy(_Ad_from_definition() * _twist("h"))
     engine = spatial.Ad(_pose().G) * _twist("h")
     if not _compare(derived, engine).equal:
-        raise AssertionError("derive.spatial.Ad disagrees with the definition G h G^-1")
+        raise AssertionError("derive.algebra.spatial.Ad disagrees with the definition G h G^-1")
     return verdict_of(_compare(printed, derived), derived, match_note=(
         "The 6×6 matrix of h ↦ G h G⁻¹ on twists ordered (ω, v), computed from the definition (1); the "
-        "engine's derive.spatial.Ad is the same matrix."))
+        "engine's derive.algebra.spatial.Ad is the same matrix."))
 
 
 @claim
@@ -470,7 +473,7 @@ def _dual_adjoint_matrix(entry: dict) -> Verdict:
     derived = _tidy(_Ad_from_definition().T * _twist("hstar"))
     return verdict_of(_compare(printed, derived), derived, match_note=(
         "The dual of Ad_G for the pairing m·ω + f·v, ⟨Ad*_G h*, x⟩ = ⟨h*, Ad_G x⟩, has the matrix Ad_Gᵀ "
-        "(computed here from the definition (1)); it equals derive.spatial.Ad_star. Ad*_G carries wrenches "
+        "(computed here from the definition (1)); it equals derive.algebra.spatial.Ad_star. Ad*_G carries wrenches "
         "the opposite way to Ad_G: from the frame G maps into, to the frame G maps from."))
 
 
@@ -518,7 +521,7 @@ def _bracket_definition(entry: dict) -> Verdict:
     derived = _hat(spatial.ad(g) * h)
     return verdict_of(_compare(printed, derived), derived, match_note=(
         "gh − hg of the 4×4 matrices of se(3) is the matrix of the twist ad(g) h of the engine "
-        "(derive.spatial.ad). Remark: the left-hand side is printed ad_g without its argument (ad_g(h) = "
+        "(derive.algebra.spatial.ad). Remark: the left-hand side is printed ad_g without its argument (ad_g(h) = "
         "[g, h] is meant, as (6) writes it). (The sentence after (5), g, h ∈ se(3)*, is its own entry.)"))
 
 
@@ -528,7 +531,7 @@ def _bracket_matrix(entry: dict) -> Verdict:
     derived = _tidy(_ad_from_definition(_twist("g")) * _twist("h"))
     return verdict_of(_compare(printed, derived), derived, match_note=(
         "The 6×6 matrix of h ↦ gh − hg on twists (ω, v), computed from the definition (5); the engine's "
-        "derive.spatial.ad is the same matrix."))
+        "derive.algebra.spatial.ad is the same matrix."))
 
 
 @claim
@@ -556,7 +559,7 @@ def _dual_bracket_matrix(entry: dict) -> Verdict:
     derived = _tidy(_ad_from_definition(_twist("g")).T * _twist("hstar"))
     return verdict_of(_compare(printed, derived), derived, match_note=(
         "The dual of ad_g for the pairing m·ω + f·v has the matrix ad_gᵀ (from the definition (5)); it "
-        "equals derive.spatial.ad_star, the form the recursion of 2.3.2 needs (see 2.3.2 (1))."))
+        "equals derive.algebra.spatial.ad_star, the form the recursion of 2.3.2 needs (see 2.3.2 (1))."))
 
 
 def _joint_exp(x):
@@ -644,11 +647,11 @@ def _spatial_inertia(entry: dict) -> Verdict:
     energy = (e["m"] * v_com.dot(v_com) + (e["omega"].T * e["I"] * e["omega"])[0]) / 2
     derived = sp.hessian(energy, list(V))  # the kinetic energy is ½ Vᵀ J V
     if not _compare(derived, spatial.spatial_inertia(e["m"], e["r"], e["I"])).equal:
-        raise AssertionError("derive.spatial.spatial_inertia disagrees with the kinetic energy")
+        raise AssertionError("derive.algebra.spatial.spatial_inertia disagrees with the kinetic energy")
     return verdict_of(_compare(printed, derived), derived, match_note=(
         "J is the matrix of the kinetic energy ½ Vᵀ J V = ½ m |v + ω × r|² + ½ ωᵀ I ω of a body whose centre "
         "of mass is at r from the origin of V (the point where the load is applied) and whose inertia about "
-        "the centre of mass is I; the block m stands for m·1. derive.spatial.spatial_inertia is the same."))
+        "the centre of mass is I; the block m stands for m·1. derive.algebra.spatial.spatial_inertia is the same."))
 
 
 @claim
@@ -855,7 +858,7 @@ def _lagrange_equation(entry: dict) -> Verdict:
     derived = sp.Matrix(derived)
     return verdict_of(_compare(sp.Matrix(printed), derived), derived, match_note=(
         "For the arm of 3.2, the printed left-hand side d/dt(∂L/∂q̇_k) − ∂L/∂q_k, with L = T − U (the energies "
-        "of derive.lagrange, from the link twists and the heights of the centres of mass) and d/dt the total "
+        "of derive.dynamics.lagrange, from the link twists and the heights of the centres of mass) and d/dt the total "
         "time derivative along the motion, equals the Newton–Euler torques Q_k = τ_k, k = 1, 2."))
 
 
@@ -967,7 +970,7 @@ def _gravity_term(entry: dict) -> Verdict:
     printed = sp.Matrix([_side(entry, "rhs", {"U": d.U, "q_k": q}) for q in model.q])
     derived = d.G
     return verdict_of(_compare(printed, derived), derived, match_note=(
-        "For the arm of 3.2, ∂U/∂q_k of the potential energy of derive.lagrange equals the gravity torques "
+        "For the arm of 3.2, ∂U/∂q_k of the potential energy of derive.dynamics.lagrange equals the gravity torques "
         "G(q) = τ(q, 0, 0) of the Newton–Euler recursion."))
 
 

@@ -14,12 +14,12 @@ from functools import cache
 
 import sympy as sp
 
-from .. import geometry as geo
-from .. import kinematics as kin
-from ..expr import symbol
-from ..loader import load
-from .algebra import NotationError, axis_env, compare, evaluate
-from .check import Verdict, claim, entry_by_id, expect, identity, not_checkable, printed_value, verdict_of
+from derive.algebra import geometry as geo
+from derive import kinematics as kin
+from derive.algebra.expr import symbol
+from derive.models.loader import load
+from derive.thesis.algebra import NotationError, axis_env, compare, evaluate
+from derive.thesis.check import Verdict, claim, entry_by_id, expect, identity, not_checkable, printed_value, verdict_of
 
 EXAMPLE = (sp.pi / 2, sp.pi / 2, 0, -sp.pi / 2, sp.pi / 2, sp.pi / 2)
 
@@ -378,7 +378,7 @@ def example_translation(entry: dict) -> Verdict:
 
 
 def _abbreviation(kind: str):
-    from ..notation import trig_abbreviations
+    from derive.reports.notation import trig_abbreviations
 
     @claim
     def check(entry: dict) -> Verdict:
@@ -386,9 +386,9 @@ def _abbreviation(kind: str):
         fn = sp.cos if kind == "C" else sp.sin
         ok = all(table[fn(q)] == sp.Symbol(f"{kind}{n}") for n, q in enumerate(model().q, 1))
         if not ok:
-            raise AssertionError("derive.notation does not use the thesis's abbreviations")
+            raise AssertionError("derive.reports.notation does not use the thesis's abbreviations")
         return Verdict("match", f"{kind}i = {fn.__name__}(theta_i), i = 1..6", method="model",
-                       explanation="the abbreviation that the generated printouts (derive.notation) use")
+                       explanation="the abbreviation that the generated printouts (derive.reports.notation) use")
     return check
 
 

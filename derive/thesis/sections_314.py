@@ -17,15 +17,15 @@ from functools import cache
 
 import sympy as sp
 
-from .. import geometry as geo
-from .. import kinematics as kin
-from .. import loader
-from .. import quaternion as quatlib
-from ..expr import symbol
-from ..trig import trig_is_zero
-from . import algebra
-from .algebra import NotationError, Quat
-from .check import Check, Verdict, claim, expect, printed_value
+from derive.algebra import geometry as geo
+from derive import kinematics as kin
+from derive.models import loader
+from derive.algebra import quaternion as quatlib
+from derive.algebra.expr import symbol
+from derive.algebra.trig import trig_is_zero
+from derive.thesis import algebra
+from derive.thesis.algebra import NotationError, Quat
+from derive.thesis.check import Check, Verdict, claim, expect, printed_value
 
 D3, L2, D4 = (symbol(n) for n in ("D3", "L2", "D4"))
 X, Y, Z = (symbol(n) for n in ("x", "y", "z"))

@@ -4,7 +4,7 @@
 Ad*, ad*) by hand: the exponential of a joint screw, T_{0,1} and T_{1,2}, the
 outward twists V_i, accelerations a_i and V̇_i, the spatial inertias J_i, the
 inward wrenches F_i and the joint torques τ_i.  Every printed step is compared
-with ``derive.rnea`` on the model ``thesis_planar2`` (frames: x along the
+with ``derive.dynamics.newton_euler`` on the model ``thesis_planar2`` (frames: x along the
 link, z out of the plane, gravity g along −y; twists ordered (ω, v), wrenches
 (moment, force), F_i the wrench of link i − 1 on link i in frame i).  The
 general formulas (e^{Sq}, Rodrigues, b, Ad_g, ad_h, J) are checked from the
@@ -14,11 +14,11 @@ energy.
 
 3.2.2 derives the same torques by Lagrange's equations.  The energies are
 checked against velocities obtained by differentiating the link positions, and
-the torques against ``derive.lagrange`` (energies only, no recursion), which
-agrees exactly with ``derive.rnea``.  Lagrange's equation is read as printed, with
-L = T − U of ``derive.lagrange`` and a ``diff`` for which diff(f, t) is the total
+the torques against ``derive.dynamics.lagrange`` (energies only, no recursion), which
+agrees exactly with ``derive.dynamics.newton_euler``.  Lagrange's equation is read as printed, with
+L = T − U of ``derive.dynamics.lagrange`` and a ``diff`` for which diff(f, t) is the total
 time derivative along the motion (θ_k → ω_k → ε_k) and diff(f, qdot_k),
-diff(f, q_k) are partials; it must give the torques of ``derive.rnea``.
+diff(f, q_k) are partials; it must give the torques of ``derive.dynamics.newton_euler``.
 
 The transcription's θ̇_k, θ̈_k (theta1dot, theta1ddot) are the model's ω_k, ε_k,
 as the thesis itself writes (θ̇ = ω, θ̈ = ε); c1, s12, ... are cos θ1,
@@ -31,15 +31,16 @@ from functools import cache
 
 import sympy as sp
 
-from .. import geometry as geo
-from .. import kinematics
-from .. import lagrange as lag
-from .. import loader, spatial
-from ..expr import symbol
-from ..rnea import Chain, rnea
-from ..trig import reduce_trig, trig_equal
-from .algebra import FUNCTIONS, NotationError, compare, evaluate, skew
-from .check import Verdict, claim, entry_by_id, expect, printed_value, verdict_of
+from derive.algebra import geometry as geo
+from derive import kinematics
+from derive.dynamics import lagrange as lag
+from derive.models import loader
+from derive.algebra import spatial
+from derive.algebra.expr import symbol
+from derive.dynamics.newton_euler import Chain, rnea
+from derive.algebra.trig import reduce_trig, trig_equal
+from derive.thesis.algebra import FUNCTIONS, NotationError, compare, evaluate, skew
+from derive.thesis.check import Verdict, claim, entry_by_id, expect, printed_value, verdict_of
 
 
 # --- the arm and its Newton–Euler recursion ------------------------------------------
@@ -189,7 +190,7 @@ def _check_S(entry):
     w, v, _ = _screw()
     ours = spatial.twist(w, v)
     return verdict_of(compare(printed_value(entry, _screw_env()), ours), ours, match_note=(
-        "The thesis orders a twist as (angular part, linear part), as derive.spatial does."))
+        "The thesis orders a twist as (angular part, linear part), as derive.algebra.spatial does."))
 
 
 def _check_exponent(entry):
@@ -199,7 +200,7 @@ def _check_exponent(entry):
     _screw_exponentials()  # proves that exp_twist is exp([S] q)
     return verdict_of(compare(X, ours), ours, match_note=(
         "The printed matrix is [S], the se(3) form of S = (w_S, v_S); e^{S q} = exp([S] q) is "
-        "derive.geometry.exp_twist(w_S, v_S, q), which solves dE/dq = E [S] with E(0) = I "
+        "derive.algebra.geometry.exp_twist(w_S, v_S, q), which solves dE/dq = E [S] with E(0) = I "
         "(proved for a general unit axis w_S and a general v_S)."))
 
 
@@ -209,7 +210,7 @@ def _check_exp_blocks(entry):
     env = {**_screw_env(), "b": E[:3, 3]}  # b: the translation, printed in the next formula
     printed = printed_value(entry, env, _functions(known=((w, q),)))
     return verdict_of(compare(printed, E), E, match_note=(
-        "e^{S q} has the block form [[exp([w_S] q), b], [0, 1]]: derive.geometry.exp_twist, "
+        "e^{S q} has the block form [[exp([w_S] q), b], [0, 1]]: derive.algebra.geometry.exp_twist, "
         "proved to solve dE/dq = E [S], E(0) = I, has exp([w_S] q) (which solves dR/dq = R [w_S], "
         "R(0) = I) as its rotation; b is the translation of the next formula."))
 
@@ -222,7 +223,7 @@ def _check_rodrigues(entry):
         raise AssertionError("Rodrigues' formula failed the exponential test")
     return verdict_of(compare(rhs, R), R, match_note=(
         "Rodrigues' formula for a unit axis: it solves dR/dq = R [w_S], R(0) = I (proved for a "
-        "general unit axis), and equals derive.geometry.exp_rotation."))
+        "general unit axis), and equals derive.algebra.geometry.exp_rotation."))
 
 
 def _check_b(entry):
@@ -243,7 +244,7 @@ def _check_b(entry):
         "The thesis prints b = qI + (1 - cos q)[w_S] + (q - sin q)[w_S]^2 v_S, which adds two "
         "3x3 matrices to a 3-vector and is not well-formed. Parentheses are missing around the "
         "three matrix terms: b = (qI + (1 - cos q)[w_S] + (q - sin q)[w_S]^2) v_S. With them "
-        "restored the formula equals the translation of derive.geometry.exp_twist(w_S, v_S, q), "
+        "restored the formula equals the translation of derive.algebra.geometry.exp_twist(w_S, v_S, q), "
         "whose matrix [[exp([w_S] q), b], [0, 1]] solves dE/dq = E [S], E(0) = I, i.e. is "
         "exp([S] q) (proved for a general unit axis w_S and a general v_S).",
         "A typesetting slip with no effect on the example: both joints are revolute (v_S = 0), "
@@ -322,7 +323,7 @@ def _check_duals(entry):
     pairing = sp.Matrix([(spatial.Ad_star(G_inv) * F).dot(x) - F.dot(spatial.Ad(G_inv) * x),
                          (spatial.ad_star(V) * F).dot(x) - F.dot(spatial.ad(V) * x)])
     if not compare(pairing, sp.zeros(2, 1)).equal:
-        raise AssertionError("derive.spatial's dual operators are not the duals")
+        raise AssertionError("derive.algebra.spatial's dual operators are not the duals")
     ours = sp.Matrix.vstack(spatial.Ad(G_inv).T, spatial.ad(V).T)
     mine = sp.Matrix.vstack(spatial.Ad_star(G_inv), spatial.ad_star(V))
     return verdict_of(compare(mine, ours), ours, match_note=(
@@ -394,7 +395,7 @@ def _check_V0(entry):
     ours = _vee(geo.inverse_transform(T00) * T00.diff(symbol("t")))
     _, rhs = printed_value(entry, _env())
     return verdict_of(compare(rhs * sp.ones(6, 1), ours), ours, match_note=(
-        "The base is fixed, so its twist is zero; derive.rnea starts the recursion from V_0 = 0."))
+        "The base is fixed, so its twist is zero; derive.dynamics.newton_euler starts the recursion from V_0 = 0."))
 
 
 def _check_F3(entry):
@@ -404,7 +405,7 @@ def _check_F3(entry):
     if not compare(with_load, _ne().tau).equal:
         raise AssertionError("a zero end-effector wrench changed the torques")
     return verdict_of(compare(rhs * sp.ones(6, 1), ours), ours, match_note=(
-        "No wrench on the end effector: derive.rnea's default (f_ext = 0), used for every "
+        "No wrench on the end effector: derive.dynamics.newton_euler's default (f_ext = 0), used for every "
         "torque below."))
 
 
@@ -413,12 +414,12 @@ def _check_F1_components(entry):
     env = {**_env(), "tau1": ne.tau[0], "f1x": ne.F[0][3], "f1y": ne.F[0][4]}
     return verdict_of(compare(printed_value(entry, env), ne.F[0]), ne.F[0], match_note=(
         "F1, the wrench of the base on link 1 in frame 1, has only the moment about z (tau1 = "
-        "S1^T F1) and the force components f1x, f1y along x1, y1 (derive.rnea)."))
+        "S1^T F1) and the force components f1x, f1y along x1, y1 (derive.dynamics.newton_euler)."))
 
 
 F2_EXPLANATION = (
     "The force component along x2 of F2 (the wrench of link 1 on link 2, in frame 2) is printed "
-    "m2 (L1 s2 eps1 + g s12) - m2 a2 (omega1 + omega2)^2; the correct value, from derive.rnea "
+    "m2 (L1 s2 eps1 + g s12) - m2 a2 (omega1 + omega2)^2; the correct value, from derive.dynamics.newton_euler "
     "(F2 = J2 Vdot2 - ad*_{V2}(J2 V2)), is m2 (L1 s2 eps1 - L1 c2 omega1^2 + g s12) - m2 a2 "
     "(omega1 + omega2)^2. The printed form misses -m2 L1 c2 omega1^2, the x2 component of the "
     "centripetal acceleration L1 omega1^2 of the origin of frame 2 (J2 Vdot2 gives + m2 L1 c2 "
@@ -434,7 +435,7 @@ def _check_F1_def(entry):
     ne, X_star = _ne(), Chain.of(_model()).X_star[1]  # Ad*_{T_{1,2}^-1}: frame 2 wrenches into frame 1
     F2 = sp.Matrix([symbol(f"F2_{k}") for k in range(6)])
     _, rhs = printed_value(entry, {**_env(), "F2": F2}, _functions())
-    ours = ne.F[0] + X_star * (F2 - ne.F[1])  # derive.rnea's F1 if link 2 exerted the wrench F2
+    ours = ne.F[0] + X_star * (F2 - ne.F[1])  # derive.dynamics.newton_euler's F1 if link 2 exerted the wrench F2
     difference = (rhs - ours).applyfunc(reduce_trig)
     return verdict_of(compare(difference, sp.zeros(6, 1)), ours, (
         "The thesis prints F1 = Ad*_{T_{1,2}}(F2) + J1 Vdot1 - ad*_{V1}(J1 V1). With the thesis's "
@@ -443,7 +444,7 @@ def _check_F1_def(entry):
         "as the thesis itself writes in 3.2.1 (Ad*_{T_{i,i+1}^-1}) and uses for F2; Ad*_{T_{1,2}} "
         "is a different matrix. The inverse is missing (the algorithm of 2.3.2 prints the same "
         "Ad*_{T_{i,i+1}}). The difference shown is for a general wrench F2 = (F2_0, ..., F2_5) "
-        "against derive.rnea's step."),
+        "against derive.dynamics.newton_euler's step."),
         "A notational slip: the matrix printed next under the label Ad*_{T_{1,2}} is in fact "
         "Ad*_{T_{1,2}^-1} = (Ad_{T_{1,2}^-1})^T, and the resulting tau1, f1x, f1y are correct.")
 
@@ -501,7 +502,7 @@ def _spin(i: int) -> sp.Expr:
 
 @cache
 def _kinetic(i: int) -> sp.Expr:
-    """Kinetic energy of link i, V_i^T J_i V_i / 2 with the twist of derive.rnea."""
+    """Kinetic energy of link i, V_i^T J_i V_i / 2 with the twist of derive.dynamics.newton_euler."""
     V = _ne().V[i - 1]
     return sp.expand((V.T * _J(i) * V)[0] / 2)
 
@@ -525,7 +526,7 @@ def _check_T_general(entry):
     return verdict_of(compare(sp.Matrix(printed), ours), ours, match_note=(
         "Koenig's theorem for a link moving in the plane: with v_Gi obtained by differentiating "
         "the position of the centre of mass and w_i the rate of its rotation about z, the formula "
-        "gives the kinetic energy V_i^T J_i V_i / 2 of derive.rnea's twist for both links."))
+        "gives the kinetic energy V_i^T J_i V_i / 2 of derive.dynamics.newton_euler's twist for both links."))
 
 
 def _check_vG2_derivative(entry):
@@ -584,7 +585,7 @@ def _lagrange_diff(f, x):
 
 
 def _lagrange_env(k: int) -> dict:
-    """Link k of 3.2.2: q_k = theta_k, qdot_k = omega_k, L = T - U of derive.lagrange, t the time."""
+    """Link k of 3.2.2: q_k = theta_k, qdot_k = omega_k, L = T - U of derive.dynamics.lagrange, t the time."""
     m, lagr = _model(), _lagrangian()
     return {"L": lagr.T - lagr.U, "q_k": m.q[k - 1], "qdot_k": m.qd[k - 1], "t": _TIME}
 
@@ -598,39 +599,39 @@ def _check_lagrange_equation(entry):
         rhs.append(right)
     lhs, rhs = sp.Matrix(lhs), sp.Matrix(rhs)
     return verdict_of(compare(lhs, rhs), _ne().tau, explanation=(
-        "Read with L = T - U of derive.lagrange (energies from the link velocities), d/dt the "
+        "Read with L = T - U of derive.dynamics.lagrange (energies from the link velocities), d/dt the "
         "derivative along the motion and the partials in q_k = theta_k, qdot_k = omega_k, the "
-        "printed left-hand side for k = 1, 2 is not the joint torque tau_k of derive.rnea "
+        "printed left-hand side for k = 1, 2 is not the joint torque tau_k of derive.dynamics.newton_euler "
         "(derive.dynamics.tau), which is the generalised force Q_k of the joint angle."),
         consequence="The torques printed at the end of 3.2.2 follow from the correct equation.",
         match_note=(
-            "The printed equation, evaluated with L = T - U of derive.lagrange (energies from "
+            "The printed equation, evaluated with L = T - U of derive.dynamics.lagrange (energies from "
             "the link velocities, no recursion), d/dt the total time derivative along the motion "
             "(chain rule theta_k -> omega_k -> epsilon_k) and the partials in q_k = theta_k, "
-            "qdot_k = omega_k, gives for k = 1, 2 exactly the joint torques tau_k of derive.rnea "
+            "qdot_k = omega_k, gives for k = 1, 2 exactly the joint torques tau_k of derive.dynamics.newton_euler "
             "(derive.dynamics.tau), the right-hand side Q_k = tau_k."))
 
 
 def _check_Q(entry):
     lhs, rhs = [], []
     for k in (1, 2):
-        # Q_k: the generalised force of Lagrange's equations (derive.lagrange, M q'' + C q' + G
-        # from the energies); tau_k: the joint torque S_k^T F_k of the recursion (derive.rnea)
+        # Q_k: the generalised force of Lagrange's equations (derive.dynamics.lagrange, M q'' + C q' + G
+        # from the energies); tau_k: the joint torque S_k^T F_k of the recursion (derive.dynamics.newton_euler)
         env = {"Q_k": _lagrangian().tau[k - 1], "tau_k": _ne().tau[k - 1]}
         left, right = printed_value(entry, env)
         lhs.append(left)
         rhs.append(right)
     lhs, rhs = sp.Matrix(lhs), sp.Matrix(rhs)
     return verdict_of(compare(lhs, rhs), _ne().tau, explanation=(
-        "With Q_k the generalised force of Lagrange's equations (derive.lagrange, M q'' + C q' + G "
-        "from the energies) and tau_k the torque S_k^T F_k of joint k (derive.rnea), the printed "
+        "With Q_k the generalised force of Lagrange's equations (derive.dynamics.lagrange, M q'' + C q' + G "
+        "from the energies) and tau_k the torque S_k^T F_k of joint k (derive.dynamics.newton_euler), the printed "
         "relation does not hold for k = 1, 2: the generalised force of a revolute joint's angle "
         "is the joint torque itself."),
         consequence="The torques of 3.2.2 are the joint torques of 3.2.1.",
         match_note=(
             "The generalised force of a revolute joint's angle is the joint torque: Q_k, the "
-            "generalised force of derive.lagrange (M q'' + C q' + G from the energies), equals "
-            "tau_k = S_k^T F_k of derive.rnea for k = 1, 2."))
+            "generalised force of derive.dynamics.lagrange (M q'' + C q' + G from the energies), equals "
+            "tau_k = S_k^T F_k of derive.dynamics.newton_euler for k = 1, 2."))
 
 
 def _lagrange_tau(i: int):
@@ -660,7 +661,7 @@ def _check_naming(entry):
     if cmp.equal:
         return Verdict("match", lhs, explanation=(
             f"A naming convention, as in the model thesis_planar2: the rate of q{k} = "
-            f"{m.q[k - 1]} is called {m.qd[k - 1]} (derive.loader.load('thesis_planar2').qd), "
+            f"{m.q[k - 1]} is called {m.qd[k - 1]} (derive.models.loader.load('thesis_planar2').qd), "
             f"and the printed names denote it."), method="model")
     return verdict_of(cmp, lhs, explanation=(
         f"The printed names do not agree with the model thesis_planar2, in which the rate of "
@@ -682,17 +683,17 @@ CHECKS = {
     "3.2.1 exp([omega]q)": claim(_check_rodrigues),
     "3.2.1 b": claim(_check_b),
     "3.2.1 v_S": claim(_check_joint_part(
-        slice(3, 6), "Both joints are revolute: v_S = 0 in derive.rnea's joint screws.")),
+        slice(3, 6), "Both joints are revolute: v_S = 0 in derive.dynamics.newton_euler's joint screws.")),
     "3.2.1 omega_S": claim(_check_joint_part(
         slice(0, 3), "Both joints turn about their z axis (model thesis_planar2).")),
-    "3.2.1 S_i": claim(_check_joint_part(slice(0, 6), "S_1 = S_2 = (0, 0, 1, 0, 0, 0) in derive.rnea.")),
+    "3.2.1 S_i": claim(_check_joint_part(slice(0, 6), "S_1 = S_2 = (0, 0, 1, 0, 0, 0) in derive.dynamics.newton_euler.")),
     "3.2.1 S1": _ne_expect(lambda: _S(1)),
     "3.2.1 [S1]": claim(_check_skew_S(1)),
     "3.2.1 S2": _ne_expect(lambda: _S(2)),
     "3.2.1 [S2]": claim(_check_skew_S(2)),
     # transforms
     "3.2.1 T_{0,1} def": _ne_expect(lambda: _ne().T[0],
-                                    "T_{0,1} = M_1 e^{S_1 theta_1}, as derive.rnea builds it."),
+                                    "T_{0,1} = M_1 e^{S_1 theta_1}, as derive.dynamics.newton_euler builds it."),
     "3.2.1 M1": _ne_expect(lambda: sp.Matrix(_model().joints[0].local.home),
                            "M_i is the home pose of frame i in frame i - 1."),
     "3.2.1 T_{0,1}": _ne_expect(lambda: _ne().T[0]),
@@ -701,7 +702,7 @@ CHECKS = {
         explanation=(
             "The thesis prints T_{1,2} = M_2 e^{S_2 L_1}. The exponent of the joint screw is the "
             "joint variable, as in T_{0,1} = M_1 e^{S_1 theta_1}: T_{1,2} = M_2 e^{S_2 theta_2} "
-            "(derive.rnea). As printed it would be a constant rotation by the angle L_1."),
+            "(derive.dynamics.newton_euler). As printed it would be a constant rotation by the angle L_1."),
         consequence=(
             "A typo: the T_{1,2} matrix printed next, and everything after it, uses theta_2.")),
     "3.2.1 M2": _ne_expect(lambda: sp.Matrix(_model().joints[1].local.home),
@@ -710,25 +711,25 @@ CHECKS = {
     "3.2.1 T_{0,2}": claim(_check_T02),
     # outward recursion
     "3.2.1 Ad_g": claim(_check_Ad),
-    "3.2.1 V1 def": _ne_expect(lambda: _ne().V[0], "The outward step of derive.rnea."),
+    "3.2.1 V1 def": _ne_expect(lambda: _ne().V[0], "The outward step of derive.dynamics.newton_euler."),
     "3.2.1 V1": _ne_expect(lambda: _ne().V[0]),
-    "3.2.1 V2 def": _ne_expect(lambda: _ne().V[1], "The outward step of derive.rnea."),
+    "3.2.1 V2 def": _ne_expect(lambda: _ne().V[1], "The outward step of derive.dynamics.newton_euler."),
     "3.2.1 V2": _ne_expect(lambda: _ne().V[1], "The twist of link 2 in frame 2."),
     "3.2.1 ad_h": claim(_check_ad),
     "3.2.1 a1 def": _ne_expect(lambda: _ne().a[0], (
-        "derive.rnea writes a_i = -ad_{S_i qdot_i}(V_i); with V_i = Ad_{T^-1}(V_{i-1}) + S_i qdot_i "
+        "derive.dynamics.newton_euler writes a_i = -ad_{S_i qdot_i}(V_i); with V_i = Ad_{T^-1}(V_{i-1}) + S_i qdot_i "
         "this is the printed -ad_{S_i qdot_i}(Ad_{T^-1}(V_{i-1})), since ad_S(S) = 0.")),
     "3.2.1 V0": claim(_check_V0),
     "3.2.1 a1": _ne_expect(lambda: _ne().a[0]),
-    "3.2.1 V1dot def": _ne_expect(lambda: _ne().Vdot[0], "The outward step of derive.rnea."),
+    "3.2.1 V1dot def": _ne_expect(lambda: _ne().Vdot[0], "The outward step of derive.dynamics.newton_euler."),
     "3.2.1 V0dot": _ne_expect(_V0dot, (
         "Gravity g along -y is accounted for by accelerating the base upwards by g "
-        "(Vdot_0 = -gravity), as derive.rnea does.")),
+        "(Vdot_0 = -gravity), as derive.dynamics.newton_euler does.")),
     "3.2.1 V1dot": _ne_expect(lambda: _ne().Vdot[0]),
     "3.2.1 ad_{S2 theta2dot}": _ne_expect(lambda: spatial.ad(_S(2) * _model().qd[1])),
-    "3.2.1 a2 def": _ne_expect(lambda: _ne().a[1], "The acceleration term of derive.rnea."),
+    "3.2.1 a2 def": _ne_expect(lambda: _ne().a[1], "The acceleration term of derive.dynamics.newton_euler."),
     "3.2.1 a2": _ne_expect(lambda: _ne().a[1]),
-    "3.2.1 V2dot def": _ne_expect(lambda: _ne().Vdot[1], "The outward step of derive.rnea."),
+    "3.2.1 V2dot def": _ne_expect(lambda: _ne().Vdot[1], "The outward step of derive.dynamics.newton_euler."),
     "3.2.1 V2dot": _ne_expect(lambda: _ne().Vdot[1]),
     # inward recursion
     "3.2.1 J": claim(_check_J),
@@ -738,7 +739,7 @@ CHECKS = {
         "plane, and the model takes the same.")),
     "3.2.1 J2": _ne_expect(lambda: _J(2), "r = (a2, 0, 0), centroidal inertia diag(0, 0, Izz2)."),
     "3.2.1 F2 def": _ne_expect(lambda: _ne().F[1], (
-        "The inward step of derive.rnea; the first term vanishes since F3 = 0 (frame 3 is taken "
+        "The inward step of derive.dynamics.newton_euler; the first term vanishes since F3 = 0 (frame 3 is taken "
         "as the tool frame).")),
     "3.2.1 F3": claim(_check_F3),
     "3.2.1 ad*_h": claim(_check_adstar),
@@ -747,29 +748,29 @@ CHECKS = {
         explanation=(
             "Entry (5,5) of ad*_{V2} is printed m2. ad*_{V2} = (ad_{V2})^T = [[[w]^T, [v]^T], "
             "[0, [w]^T]] with w = (0, 0, omega1 + omega2), and the (5,5) entry is the (2,2) entry "
-            "of [w]^T, which is 0 (derive.spatial.ad_star of the twist V2 of derive.rnea)."),
+            "of [w]^T, which is 0 (derive.algebra.spatial.ad_star of the twist V2 of derive.dynamics.newton_euler)."),
         consequence=(
             "A typo: the F2 printed next does not contain it (its y component agrees with the "
             "correct one).")),
     "3.2.1 F2": _ne_expect(lambda: _ne().F[1], explanation=F2_EXPLANATION, consequence=F2_CONSEQUENCE),
-    "3.2.1 tau2 def": _ne_expect(lambda: _ne().tau[1], "tau_2 = S_2^T F_2 in derive.rnea."),
-    "3.2.1 tau2 after F2": _ne_expect(lambda: _ne().tau[1], "Equal to derive.rnea and derive.lagrange."),
+    "3.2.1 tau2 def": _ne_expect(lambda: _ne().tau[1], "tau_2 = S_2^T F_2 in derive.dynamics.newton_euler."),
+    "3.2.1 tau2 after F2": _ne_expect(lambda: _ne().tau[1], "Equal to derive.dynamics.newton_euler and derive.dynamics.lagrange."),
     "3.2.1 F1 def": claim(_check_F1_def),
     "3.2.1 Ad*_{T1,2}": _ne_expect(
         lambda: spatial.Ad_star(geo.inverse_transform(_ne().T[1])),
         "The printed matrix is Ad*_{T_{1,2}^-1} = (Ad_{T_{1,2}^-1})^T, the map that carries F2 "
-        "into frame 1 in derive.rnea; its label Ad*_{T_{1,2}} lacks the inverse, the slip noted "
+        "into frame 1 in derive.dynamics.newton_euler; its label Ad*_{T_{1,2}} lacks the inverse, the slip noted "
         "at '3.2.1 F1 def'."),
     "3.2.1 ad*_{V1}": _ne_expect(lambda: spatial.ad_star(_ne().V[0])),
     "3.2.1 F1": claim(_check_F1_components),
-    "tau1": _ne_expect(lambda: _ne().tau[0], "Equal to derive.rnea and derive.lagrange."),
+    "tau1": _ne_expect(lambda: _ne().tau[0], "Equal to derive.dynamics.newton_euler and derive.dynamics.lagrange."),
     "f1x": _ne_expect(lambda: _ne().F[0][3], (
         "The force of the base on link 1 along x1 (frame 1, x along link 1).")),
     "f1y": _ne_expect(lambda: _ne().F[0][4], "The force of the base on link 1 along y1 (frame 1)."),
-    "tau2": _ne_expect(lambda: _ne().tau[1], "Equal to derive.rnea and derive.lagrange."),
+    "tau2": _ne_expect(lambda: _ne().tau[1], "Equal to derive.dynamics.newton_euler and derive.dynamics.lagrange."),
     "f2x": _ne_expect(lambda: _ne().F[1][3], explanation=(
         "f2x, the force of link 1 on link 2 along x2 (frame 2), is printed m2 (L1 s2 eps1 + g s12) "
-        "- m2 a2 (omega1 + omega2)^2; derive.rnea gives m2 (L1 s2 eps1 - L1 c2 omega1^2 + g s12) - "
+        "- m2 a2 (omega1 + omega2)^2; derive.dynamics.newton_euler gives m2 (L1 s2 eps1 - L1 c2 omega1^2 + g s12) - "
         "m2 a2 (omega1 + omega2)^2. The term -m2 L1 c2 omega1^2 (the x2 component of the "
         "centripetal acceleration of the origin of frame 2) is missing, as in the printed F2."),
         consequence=F2_CONSEQUENCE),
@@ -785,18 +786,18 @@ CHECKS = {
     "3.2.2 Lagrange equation": claim(_check_lagrange_equation),
     "3.2.2 T_i": claim(_check_T_general),
     "3.2.2 T1": _ne_expect(lambda: _kinetic(1), (
-        "The kinetic energy of link 1 (V_1^T J_1 V_1 / 2, derive.rnea's twist); the left side "
+        "The kinetic energy of link 1 (V_1^T J_1 V_1 / 2, derive.dynamics.newton_euler's twist); the left side "
         "T_i is T_1, with i = 1.")),
     "3.2.2 OG2": _ne_expect(lambda: _com(2)[:2, 0], "The centre of mass of link 2 in the base frame."),
     "3.2.2 vG2 derivative": claim(_check_vG2_derivative),
     "3.2.2 v_G2^T v_G2": _ne_expect(lambda: _rates(_com(2)).dot(_rates(_com(2))), (
         "The squared speed of G2, from differentiating its position."), env=_energy_env),
     "3.2.2 T2": _ne_expect(lambda: _kinetic(2), (
-        "The kinetic energy of link 2 (V_2^T J_2 V_2 / 2, derive.rnea's twist).")),
+        "The kinetic energy of link 2 (V_2^T J_2 V_2 / 2, derive.dynamics.newton_euler's twist).")),
     "3.2.2 U1": _ne_expect(lambda: _potential(1), "-m1 g^T p_G1 with gravity g along -y."),
     "3.2.2 U2": _ne_expect(lambda: _potential(2), "-m2 g^T p_G2 with gravity g along -y."),
     "3.2.2 L": _ne_expect(lambda: _lagrangian().T - _lagrangian().U, (
-        "T1 + T2 - U1 - U2 (per-link energies) equals T - U of derive.lagrange."), env=_energy_env),
-    "3.2.2 tau1": _ne_expect(_lagrange_tau(1), "derive.lagrange, which equals derive.rnea exactly."),
-    "3.2.2 tau2": _ne_expect(_lagrange_tau(2), "derive.lagrange, which equals derive.rnea exactly."),
+        "T1 + T2 - U1 - U2 (per-link energies) equals T - U of derive.dynamics.lagrange."), env=_energy_env),
+    "3.2.2 tau1": _ne_expect(_lagrange_tau(1), "derive.dynamics.lagrange, which equals derive.dynamics.newton_euler exactly."),
+    "3.2.2 tau2": _ne_expect(_lagrange_tau(2), "derive.dynamics.lagrange, which equals derive.dynamics.newton_euler exactly."),
 }

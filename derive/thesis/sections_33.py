@@ -3,7 +3,7 @@
 3.3 a) (after Jazar and Yoshikawa): the direct model, X^2 + Y^2, the Jacobian and
 the velocity / acceleration relations are compared with the forward kinematics of
 the model ``thesis_planar2`` (its link lengths L1, L2 are the thesis's l1, l2);
-the closed-form inverse kinematics (a), (b) and its k with ``derive.ik.planar_ik``,
+the closed-form inverse kinematics (a), (b) and its k with ``derive.kinematics.ik.planar_ik``,
 by composing with the forward model: exactly at the end points of the straight
 line, numerically at sample configurations of both elbow branches.
 3.3 b): the parameter values with the model ``siciliano_planar2`` (Siciliano et
@@ -26,11 +26,13 @@ from typing import Callable
 import mpmath
 import sympy as sp
 
-from .. import ik, kinematics, loader
-from ..expr import symbol
-from ..model import substitute
-from .algebra import NotationError, evaluate
-from .check import (Check, Verdict, claim, compare, entry_by_id, expect, identity, printed_value,
+from derive.kinematics import ik
+from derive import kinematics
+from derive.models import loader
+from derive.algebra.expr import symbol
+from derive.models.model import substitute
+from derive.thesis.algebra import NotationError, evaluate
+from derive.thesis.check import (Check, Verdict, claim, compare, entry_by_id, expect, identity, printed_value,
                     verdict_of)
 
 l1, l2, x, y, k, pm, t = (symbol(n) for n in ("l1", "l2", "x", "y", "k", "pm", "t"))
@@ -171,7 +173,7 @@ def _tool():
 
 @cache
 def _engine_angles(branch: str):
-    """(l1, l2, x, y) -> derive.ik.planar_ik's (theta1, theta2) on the branch."""
+    """(l1, l2, x, y) -> derive.kinematics.ik.planar_ik's (theta1, theta2) on the branch."""
     theta, _ = ik.planar_ik(_arm(), x, y, branch)
     return _numeric((l1, l2, x, y), list(theta))
 
@@ -193,7 +195,7 @@ def _ik_samples() -> tuple:
                 back = _tool()(a, b, *engine)
                 if max(_angle_gap(u, v) for u, v in zip(engine, angles)) > 1e-9 or \
                         abs(back[0] - px) + abs(back[1] - py) > 1e-12:
-                    raise AssertionError(f"derive.ik.planar_ik misses {angles} on {branch}")
+                    raise AssertionError(f"derive.kinematics.ik.planar_ik misses {angles} on {branch}")
                 out.append((branch, (a, b, px, py, k_of(a, b, px, py), sign), angles))
     return tuple(out)
 
@@ -230,7 +232,7 @@ _THETA1_ERRORS = (
     "c2 = (x^2 + y^2 - l1^2 - l2^2)/(2 l1 l2) and theta2 > 0 (upper sign of (b)) link 1 lies "
     "clockwise of the line from O to (x, y) by atan2(l2 s2, l1 + l2 c2) = "
     "atan2(k, x^2 + y^2 + l1^2 - l2^2), so the correct relation is "
-    "theta1 = atan2(y, x) -+ atan2(k, x^2 + y^2 + l1^2 - l2^2), which equals derive.ik.planar_ik on "
+    "theta1 = atan2(y, x) -+ atan2(k, x^2 + y^2 + l1^2 - l2^2), which equals derive.kinematics.ik.planar_ik on "
     "both branches. The check takes k at its correct value, so that only (a) is judged.")
 _THETA1_CONSEQUENCE = (
     "Since the thesis reports that its computed angles (figure 3.6) agree with the reference's "
@@ -316,7 +318,7 @@ def _k_verdict(entry: dict) -> Verdict:
         "The printed k = sqrt((x^2 + y^2 + l1^2 - l2^2)^2 - 2[(x^2 + y^2)^2 + l1^4 - l2^4]) has the "
         "wrong sign on l2^2 and on l2^4. In (a) and (b) k must be 2 l1 l2 |sin(theta2)|, whose "
         "square follows from the law of cosines X^2 + Y^2 = l1^2 + l2^2 + 2 l1 l2 cos(theta2) (the "
-        "reach condition of derive.ik.planar_ik): k^2 = 4 l1^2 l2^2 - (x^2 + y^2 - l1^2 - l2^2)^2 "
+        "reach condition of derive.kinematics.ik.planar_ik): k^2 = 4 l1^2 l2^2 - (x^2 + y^2 - l1^2 - l2^2)^2 "
         "= (x^2 + y^2 + l1^2 + l2^2)^2 - 2[(x^2 + y^2)^2 + l1^4 + l2^4] (exact). The printed "
         "radicand minus the correct one is 4 l2^2 (l2^2 - l1^2 - x^2 - y^2) (the difference shown), "
         f"not zero: at P1 = (1.2, 1.5) with l1 = l2 = 1 m the printed radicand is "
@@ -626,7 +628,7 @@ CHECKS: dict[str, Check] = {
     "3.3 (b)": claim(_ik_claim(
         1, _theta2,
         note="With k at its correct value (see 3.3 k): the upper sign is the elbow_down branch "
-             "(theta2 > 0) of derive.ik.planar_ik and the lower sign elbow_up; both agree at every "
+             "(theta2 > 0) of derive.kinematics.ik.planar_ik and the lower sign elbow_up; both agree at every "
              "sample configuration, and fk of the engine's angles returns (x, y).")),
     "3.3 k": claim(_k_verdict),
     "3.3 x(t)": expect(lambda: _uniform_line()[0], TIME,

@@ -1,0 +1,50 @@
+"""C99 printer: SymPy's C99CodePrinter with the conventions of the emitted code.
+
+- symbols print as the names allocated for the function (``theta1``, ``t12``),
+  through a symbol map, never by string edits; an unmapped symbol raises;
+- integer powers print as products (``x*x``, ``1.0/(x*x)``), never ``pow``;
+- exact rationals and constants print as double literals that round-trip
+  (``9.81``, ``0.5``, ``3.141592653589793``; ``M_PI`` is not C99);
+- anything C cannot compute (``zoo``, ``nan``, ``I``, ``f(x)``, ...) raises
+  :class:`~derive.codegen.printers.base.UnprintableError`.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+
+from derive.codegen.printers.base import NamedPrinter, double_value
+
+
+class CPrinter(NamedPrinter, C99CodePrinter):
+    target = "C"
+
+    def __init__(self, symbol_map: dict[sp.Symbol, str] | None = None):
+        super().__init__({"strict": False})
+        self.symbol_map = dict(symbol_map or {})
+
+    def _print_Rational(self, expr):
+        return _double(double_value(expr))
+
+    def _print_Integer(self, expr):
+        return _double(double_value(expr))
+
+    def _print_Float(self, expr):
+        return _double(double_value(expr))
+
+    def _print_Pow(self, expr):
+        base, exp = expr.base, expr.exp
+        if exp.is_Integer and 0 < exp <= 8:
+            b = self.parenthesize(base, sp.printing.precedence.PRECEDENCE["Mul"])
+            return "*".join([b] * int(exp))
+        if exp.is_Integer and -8 <= exp < 0:
+            return f"1.0/({self._print(sp.Pow(base, -exp, evaluate=False))})"
+        if exp == sp.Rational(1, 2):
+            return f"sqrt({self._print(base)})"
+        return super()._print_Pow(expr)
+
+
+def _double(x: float) -> str:
+    text = repr(float(x))
+    return text if "e" in text or "." in text else text + ".0"

@@ -1,0 +1,47 @@
+"""Closed-form derivatives of the inverse dynamics: ∂τ/∂q, ∂τ/∂q̇ (∂τ/∂q̈ is M).
+
+The Newton–Euler recursion is recorded as a straight-line program (one small
+assignment per intermediate quantity).  Its derivative along a coordinate is
+the same program differentiated assignment by assignment, in order (forward
+mode): for ``x = f(a, b, …)``, ``dx = ∂f/∂a · da + ∂f/∂b · db + …``, each
+``dx`` recorded as a new assignment.  The result is exact closed form, the
+size of the recursion times the number of directions, and CSE-friendly; the
+recursion's structure is kept, which is what keeps it far smaller than the
+derivative of the expanded τ.  ∂τ/∂q̈ is the mass matrix M (quantity ``M``).
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from derive.models.model import Model
+from derive.algebra.differentiation import program_jacobian
+from derive.algebra.program import Program
+from derive.dynamics.newton_euler import Chain, newton_euler_classical
+
+
+def _tau(model: Model, motors: bool, program: Program | None) -> tuple[Program, sp.Matrix]:
+    program = Program() if program is None else program
+    return program, newton_euler_classical(Chain.of(model, motors=motors), program=program).tau
+
+
+def _tau_jacobians(model: Model, motors: bool, program: Program | None, *variables) -> tuple[sp.Matrix, ...]:
+    """∂τ/∂v for each group v; with a ``program``, in its named values; without, in closed form."""
+    work, tau = _tau(model, motors, program)
+    out = tuple(program_jacobian(work, tau, v) for v in variables)
+    return out if program is not None else tuple(work.inline(M) for M in out)
+
+
+def tau_derivatives(model: Model, motors: bool = True, program: Program | None = None) -> tuple[sp.Matrix, sp.Matrix]:
+    """(∂τ/∂q, ∂τ/∂q̇), n × n each, of τ(q, q̇, q̈) with gravity, motors and the tool wrench."""
+    return _tau_jacobians(model, motors, program, model.q, model.qd)
+
+
+def dtau_dq(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
+    """∂τ/∂q, entry (i, j) = ∂τ_i/∂q_j."""
+    return _tau_jacobians(model, motors, program, model.q)[0]
+
+
+def dtau_dqd(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
+    """∂τ/∂q̇, entry (i, j) = ∂τ_i/∂q̇_j."""
+    return _tau_jacobians(model, motors, program, model.qd)[0]
