@@ -1,1 +1,41 @@
-"""derive: symbolic kinematics and dynamics of serial robot chains, emitted as checked code."""
+"""derive: symbolic kinematics and dynamics of serial robot chains, emitted as checked code.
+
+The public API, layer by layer (each a pure function of a frozen :class:`Model`)::
+
+    model = derive.load("puma560")            # a shipped id, a *.toml model file; load_urdf for URDF
+    T = derive.fk(model)                      # 4 x 4 pose of the tool frame in the base frame
+    tau = derive.tau(derive.numeric(model))   # n x 1 joint torques, recursive Newton–Euler
+    bp = derive.base_parameters(derive.numeric(model))
+
+Everything else (the catalog of emitted functions, the code generator, the reports and the
+thesis diff) is reached through the command line: ``derive --help``.
+"""
+
+from derive.algebra.program import Program
+from derive.dynamics.base_parameters import BaseParameters, base_parameters, base_regressor
+from derive.dynamics.derivatives import dtau_dq, dtau_dqd, tau_derivatives
+from derive.dynamics.lagrange import Lagrangian, lagrange
+from derive.dynamics.newton_euler import rnea
+from derive.dynamics.regressor import regressor
+from derive.dynamics.terms import coriolis_matrix, forces, forward_dynamics, gravity_vector, mass_matrix, tau
+from derive.kinematics.derivatives import jacobian_dot
+from derive.kinematics.forward import Ke, Kl, Kq, dh_fk, fk, frames, jacobian, poe_space
+from derive.kinematics.ik import planar_ik, planar_ik_motion
+from derive.models.loader import available_models, load, load_model, load_model_text
+from derive.models.model import Joint, Link, Model, ModelError, Motor, numeric
+from derive.models.urdf import load_urdf
+
+__all__ = [
+    # models
+    "Model", "Joint", "Link", "Motor", "ModelError", "load", "load_model", "load_model_text", "load_urdf",
+    "available_models", "numeric",
+    # kinematics
+    "Ke", "Kl", "Kq", "fk", "frames", "dh_fk", "poe_space", "jacobian", "jacobian_dot", "planar_ik",
+    "planar_ik_motion",
+    # dynamics
+    "rnea", "tau", "forces", "mass_matrix", "coriolis_matrix", "gravity_vector", "forward_dynamics",
+    "Lagrangian", "lagrange", "regressor", "BaseParameters", "base_parameters", "base_regressor",
+    "dtau_dq", "dtau_dqd", "tau_derivatives",
+    # recorded derivations
+    "Program",
+]
