@@ -16,7 +16,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from derive.catalog import dynamics_functions, kinematics_functions  # noqa: E402
+from derive.catalog import functions_for  # noqa: E402
 from derive.codegen.emit import emit_c, emit_casadi, emit_octave  # noqa: E402
 from derive.models.loader import load  # noqa: E402
 from derive.models.model import inertial_symbols, numeric, symbolic_inertia  # noqa: E402
@@ -25,8 +25,7 @@ from derive.codegen.passes import lower  # noqa: E402
 
 def run(model, kinematics: bool) -> dict[str, float]:
     t0 = time.perf_counter()
-    fns = kinematics_functions(model, "bench", ("fk", "jacobian")) if kinematics else []
-    fns += dynamics_functions(model, "bench", ("tau", "M", "C", "g"))
+    fns = functions_for(model, (("fk", "jacobian") if kinematics else ()) + ("tau", "M", "C", "g"), prefix="bench")
     t1 = time.perf_counter()
     lowered = [lower(f) for f in fns]
     t2 = time.perf_counter()

@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from derive.reports import scaling
-from derive.catalog import dynamics_functions  # noqa: E402
+from derive.catalog import functions_for  # noqa: E402
 from derive.codegen.passes import lower  # noqa: E402
 from derive.reports.plots import _png, _pyplot  # noqa: E402
 
@@ -30,7 +30,7 @@ def main() -> None:
         row = {"n": n, "joints": "".join("R" if j.revolute else "P" for j in model.joints)}
         for q in scaling.QUANTITIES:
             t0 = time.perf_counter()
-            fn = dynamics_functions(model, model.id, (q,))[0]
+            fn = functions_for(model, (q,))[0]
             ops = lower(fn).ops
             row[f"{q}_s"] = time.perf_counter() - t0
             row[f"{q}_ops"] = ops["mul"] + ops["add"]

@@ -301,7 +301,7 @@ def urdf_arm(tmp: Path):
     from importlib import metadata
 
     from derive import cli
-    from derive.catalog import dynamics_functions, kinematics_functions
+    from derive.catalog import functions_for
     from derive.models.model import numeric
     from derive.models.urdf import load_urdf
 
@@ -320,8 +320,7 @@ def urdf_arm(tmp: Path):
         for key, sub in (("c", "header"), ("c", "source"), ("casadi", "module")):
             e[key][sub] = str(out / e[key][sub])
     model = numeric(load_urdf(path, model_id="xarm7").model)
-    fns = kinematics_functions(model, "xarm7", ("fk",)) + dynamics_functions(model, "xarm7", ("tau", "M", "g"))
-    fns += dynamics_functions(model, "xarm7", ("dtau_dq", "dtau_dqd"))
+    fns = functions_for(model, ("fk", "tau", "M", "g", "dtau_dq", "dtau_dqd"), prefix="xarm7")
     return model, {e["name"]: e for e in manifest}, {f.name: f for f in fns}
 
 

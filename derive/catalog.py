@@ -1,4 +1,16 @@
-"""Which functions each shipped model emits, as target-agnostic Functions.
+"""The registry of quantities, and the functions each shipped model emits.
+
+Each quantity (``fk``, ``tau``, ``M``, ...) is declared once, in ``QUANTITIES``:
+what it derives, its arguments and outputs with their shapes, its targets,
+whether ``derive emit`` offers it and by default, and how its target-agnostic
+:class:`~derive.codegen.ir.Function` is built.  The command line, ``make
+derive`` (:mod:`derive.generate`), the manifest (written from the Functions)
+and the docs' table of quantities (:func:`markdown_table`) read it.
+``SHIPPED`` says which quantities each shipped model emits.
+
+A derivation that several quantities reuse (the base parameters: the base
+regressor and ``base_parameters.md``) lives in an explicit :class:`Workspace`
+that the caller makes and passes on, never in a hidden cache.
 
 Symbols made here (tool point, applied torques) are Dummies: a model symbol
 of the same name is a different object, never silently the same input.
@@ -6,181 +18,350 @@ of the same name is a different object, never silently the same input.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cached_property
+
 import sympy as sp
 
 from derive import dynamics as dyn
 from derive import kinematics as kin
-from derive.kinematics.ik import BRANCHES, planar_ik, planar_ik_motion
+from derive.algebra.program import Program
 from derive.codegen.ir import Function, Input, Output
+from derive.dynamics.base_parameters import BaseParameters, base_parameters, base_regressor
+from derive.dynamics.derivatives import dtau_dq, dtau_dqd
+from derive.dynamics.regressor import regressor
+from derive.kinematics.derivatives import jacobian_dot
+from derive.kinematics.ik import BRANCHES, planar_ik, planar_ik_motion
 from derive.models.loader import load
 from derive.models.model import Model, inertial_symbols, numeric, symbolic_inertia
-from derive.algebra.program import Program
-from derive.dynamics.base_parameters import base_regressor
-from derive.dynamics.derivatives import dtau_dq, dtau_dqd
-from derive.kinematics.derivatives import jacobian_dot
-from derive.dynamics.regressor import regressor
 
 Matrix = sp.ImmutableMatrix
-# identification and derivatives (issue 10): emitted for the two planar arms and the PUMA 560
+TARGETS = ("c", "octave", "casadi")
+
+
+@dataclass
+class Workspace:
+    """One model on its way to code: the model, the functions' name prefix, and what is derived once.
+
+    ``motors=False`` leaves the motors out of the dynamics.  The base parameters
+    are found on first use and then shared by every quantity and report of this
+    model that needs them.
+    """
+
+    model: Model
+    prefix: str
+    motors: bool = True
+
+    @cached_property
+    def base_parameters(self) -> BaseParameters:
+        return base_parameters(self.model)
+
+    def inputs(self, *groups: str) -> tuple[Input, ...]:
+        """The argument arrays q, qd, qdd named in ``groups`` (in that order), then p if the model has any."""
+        symbols = {"q": self.model.q, "qd": self.model.qd, "qdd": self.model.qdd}
+        out = [Input(g, tuple(symbols[g])) for g in groups]
+        if self.model.parameters:
+            out.append(Input("p", tuple(self.model.parameters)))
+        return tuple(out)
+
+    def name(self, quantity: str) -> str:
+        return f"{self.prefix}_{quantity.lower()}"
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """One emitted quantity, declared once.
+
+    ``arguments``: the argument arrays in calling order, as documented (``p``,
+    the model's symbolic parameters, comes last when the model has any, except
+    where listed); ``outputs``: (array name, shape) with n the number of joints;
+    ``offered``: ``derive emit`` accepts it (``default``: emitted when
+    ``--quantities`` is not given); ``build``: the Functions of one model;
+    ``value``: for the dynamics, the derivation itself (``derive dynamics`` prints it).
+    Shapes are ``rows x columns`` in n (joints), m (motors) and b (base parameters).
+    """
+
+    name: str
+    kind: str  # "kinematics", "ik" or "dynamics"
+    summary: str
+    arguments: tuple[str, ...]
+    outputs: tuple[tuple[str, str], ...]
+    build: Callable[[Workspace], list[Function]]
+    offered: bool = False
+    default: bool = False
+    targets: tuple[str, ...] = TARGETS
+    value: Callable[..., sp.Matrix] | None = None  # the matrix alone, value(model, motors=, program=)
+    reported_as: str = ""  # the Functions' quantity in headers and manifest, if not ``name``
+
+    @property
+    def reported(self) -> str:
+        return self.reported_as or self.name
+
+
+# --- kinematics ------------------------------------------------------------------------------
+
+
+def _conjugation(ws: Workspace) -> list[Function]:
+    doc = "Ke: product of the base-frame conjugations [R, (I - R)t; 0 1] (thesis 3.1.2)."
+    return [Function(ws.name("Ke"), ws.model.id, "Ke", doc, ws.inputs("q"), (Output("T", Matrix(kin.Ke(ws.model))),))]
+
+
+def _local_frames(ws: Workspace) -> list[Function]:
+    doc = "Kl: product of the local-frame transforms [R, t; 0 1]: pose of the last frame (thesis 3.1.3)."
+    return [Function(ws.name("Kl"), ws.model.id, "Kl", doc, ws.inputs("q"), (Output("T", Matrix(kin.Kl(ws.model))),))]
+
+
+def _quaternion_chain(ws: Workspace) -> list[Function]:
+    point = tuple(sp.Dummy(n, real=True) for n in ("x", "y", "z"))
+    p, quat = kin.Kq(ws.model, point)
+    doc = ("Kq: quaternion chain of thesis 3.1.4: tool point (x, y, z) of the last frame in the base "
+           "frame, and the total rotation quaternion [q0, qx, qy, qz].")
+    return [Function(ws.name("Kq"), ws.model.id, "Kq", doc, ws.inputs("q") + (Input("x", point),),
+                     (Output("point", Matrix(p)), Output("quaternion", Matrix(quat))))]
+
+
+def _forward_kinematics(ws: Workspace) -> list[Function]:
+    doc = "Forward kinematics: pose of the end effector (tool frame) in the base frame."
+    T, steps = kin.structured(kin.fk, ws.model)
+    return [Function(ws.name("fk"), ws.model.id, "fk", doc, ws.inputs("q"), (Output("T", Matrix(T)),), steps)]
+
+
+def _stacked_frames(model: Model, program: Program | None = None) -> sp.Matrix:
+    return sp.Matrix.vstack(*kin.frames(model, program))
+
+
+def _frames(ws: Workspace) -> list[Function]:
+    doc = ("Pose of every joint frame in the base frame: T_0_1 stacked over ... T_0_n, a (4 n) x 4 "
+           "matrix (rows 4 (j - 1) ... 4 j - 1 hold T_0_j).")
+    stacked, steps = kin.structured(_stacked_frames, ws.model)
+    return [Function(ws.name("frames"), ws.model.id, "frames", doc, ws.inputs("q"), (Output("T", Matrix(stacked)),),
+                     steps)]
+
+
+def _jacobian(ws: Workspace) -> list[Function]:
+    doc = ("Geometric Jacobian of the end effector, 6 x n: rows (wx, wy, wz, vx, vy, vz), angular "
+           "velocity and tool-point velocity in the base frame.")
+    J, steps = kin.structured(kin.jacobian, ws.model)
+    return [Function(ws.name("jacobian"), ws.model.id, "jacobian", doc, ws.inputs("q"), (Output("J", Matrix(J)),),
+                     steps)]
+
+
+def _jacobian_dot(ws: Workspace) -> list[Function]:
+    program = Program()
+    value = jacobian_dot(ws.model, program)
+    doc = ("Time derivative of the geometric Jacobian, Jdot(q, qd), 6 x n, rows as in the Jacobian: "
+           "Jdot qd + J qdd is the angular acceleration and the tool point's acceleration (base frame).")
+    return [Function(ws.name("jacobian_dot"), ws.model.id, "jacobian_dot", doc, ws.inputs("q", "qd"),
+                     (Output("Jdot", Matrix(value)),), tuple(program.needed(list(value))))]
+
+
+def _inverse_kinematics(ws: Workspace) -> list[Function]:
+    xy = tuple(sp.Dummy(n, real=True) for n in ("x", "y"))
+    out = []
+    for branch in BRANCHES:
+        q, reach = planar_ik(ws.model, *xy, branch)
+        doc = (f"Inverse kinematics ({branch}: theta2 {'>' if branch == 'elbow_down' else '<'} 0) of the "
+               "tool point (x, y) (thesis 3.3 a); no result out of reach: C returns 1, Octave raises an error, "
+               "CasADi gives NaN.")
+        out.append(Function(f"{ws.name('ik')}_{branch}", ws.model.id, "ik", doc, (Input("x", xy),) + ws.inputs(),
+                            (Output("q", Matrix(q)),), branch=branch, checks=((reach, "point out of reach"),)))
+    return out
+
+
+def _ik_motion(ws: Workspace) -> list[Function]:
+    out = []
+    for branch in BRANCHES:
+        symbols, assignments, q, qd, qdd, checks = planar_ik_motion(ws.model, branch)
+        doc = (f"Joint motion ({branch}) of a tool motion (thesis 3.3): q = IK(x), qd = J^-1 xd, "
+               "qdd = J^-1 (xdd - Jdot qd), J the tool-point rows of the Jacobian. No result out of reach "
+               "(C returns 1) or at a singular configuration, |sin(theta2)| < 1e-6 (C returns 2); "
+               "Octave raises an error, CasADi gives NaN.")
+        inputs = tuple(Input(n, s) for n, s in symbols.items()) + ws.inputs()
+        outputs = (Output("q", Matrix(q)), Output("qd", Matrix(qd)), Output("qdd", Matrix(qdd)))
+        out.append(Function(f"{ws.prefix}_ik_motion_{branch}", ws.model.id, REGISTRY["ik_motion"].reported, doc,
+                            inputs, outputs,
+                            assignments, branch=branch, checks=checks))
+    return out
+
+
+# --- dynamics --------------------------------------------------------------------------------
+
+
+def _recorded(quantity: str, value: Callable[..., sp.Matrix], groups: tuple[str, ...], output: str,
+              doc: str) -> Callable[[Workspace], list[Function]]:
+    """The build of a quantity whose matrix ``value(model, motors=, program=)`` records its steps in a
+    program of the function's own."""
+    def build(ws: Workspace) -> list[Function]:
+        program = Program()
+        matrix = value(ws.model, motors=ws.motors, program=program)
+        return [Function(ws.name(quantity), ws.model.id, quantity, doc, ws.inputs(*groups),
+                         (Output(output, Matrix(matrix)),), tuple(program.assignments))]
+    return build
+
+
+STATE = ("q", "qd", "qdd")
+_inverse_dynamics = _recorded("tau", dyn.tau, STATE, "tau",
+                              "Inverse dynamics tau(q, qd, qdd) by recursive Newton-Euler (thesis 2.3.2).")
+_mass_matrix = _recorded("M", dyn.mass_matrix, ("q",), "M", "Joint-space mass matrix M(q).")
+_coriolis = _recorded("C", dyn.coriolis_matrix, ("q", "qd"), "C",
+                      "Coriolis/centrifugal matrix C(q, qd) of the Christoffel symbols (Mdot - 2C skew).")
+_gravity = _recorded("g", dyn.gravity_vector, ("q",), "g", "Gravity torques g(q) = tau(q, 0, 0).")
+_dtau_dq = _recorded("dtau_dq", dtau_dq, STATE, "dtau_dq",
+                     "Partial derivatives of the inverse dynamics, dtau_dq(i, j) = d tau_i / d q_j at (q, qd, qdd), "
+                     "in closed form (the Newton-Euler recursion differentiated step by step).")
+_dtau_dqd = _recorded("dtau_dqd", dtau_dqd, STATE, "dtau_dqd",
+                      "Partial derivatives of the inverse dynamics, dtau_dqd(i, j) = d tau_i / d qd_j at (q, qd, qdd), "
+                      "in closed form (the Newton-Euler recursion differentiated step by step; d tau / d qdd is M).")
+
+
+def _forward_dynamics(ws: Workspace) -> list[Function]:
+    applied = tuple(sp.Dummy(f"tau{i + 1}", real=True) for i in range(ws.model.dof))
+    program = Program()
+    value, checks = dyn.forward_dynamics(ws.model, applied, motors=ws.motors, program=program, with_checks=True)
+    doc = ("Forward dynamics qdd = M(q)^-1 (tau - C(q, qd) qd - g(q)), by an L D L^T solve. M must be "
+           f"positive definite: where pivot j of L D L^T is not above {float(dyn.SINGULAR_PIVOT):g} tr M "
+           "(joints whose links carry no mass or inertia, or a singular configuration) there is no result: "
+           "C returns j, Octave raises an error, CasADi gives NaN.")
+    inputs = ws.inputs("q", "qd")
+    inputs = inputs[:2] + (Input("tau", applied),) + inputs[2:]
+    return [Function(ws.name("qdd"), ws.model.id, "qdd", doc, inputs, (Output("qdd", Matrix(value)),),
+                     tuple(program.assignments), checks=checks)]
+
+
+def _regressor(ws: Workspace) -> list[Function]:
+    program = Program()
+    value, pi = regressor(ws.model, program=program)
+    doc = (f"Dynamic regressor Y(q, qd, qdd), {value.rows} x {value.cols}: tau = Y pi, linear in the "
+           f"standard parameters pi (joint frames; XX..ZZ about the joint origin, MX..MZ = m c, M, and "
+           f"rotor IA, MA): pi = ({', '.join(s.name for s in pi)}).")
+    return [Function(ws.name("regressor"), ws.model.id, "regressor", doc, ws.inputs(*STATE),
+                     (Output("Y", Matrix(value)),), tuple(program.assignments))]
+
+
+def _base_regressor(ws: Workspace) -> list[Function]:
+    program = Program()
+    value, bp = base_regressor(ws.model, program=program, bp=ws.base_parameters)
+    doc = (f"Base regressor Yb(q, qd, qdd), {value.rows} x {value.cols}: tau = Yb beta, beta the "
+           f"{bp.count} base parameters (identifiable combinations of the standard parameters of the "
+           f"regressor; formulas in base_parameters.md): beta = ({', '.join(s.name for s in bp.base)}).")
+    return [Function(ws.name("base_regressor"), ws.model.id, "base_regressor", doc, ws.inputs(*STATE),
+                     (Output("Yb", Matrix(value)),), tuple(program.assignments))]
+
+
+def _joint_forces(ws: Workspace) -> list[Function]:
+    F = dyn.forces(ws.model, motors=ws.motors)
+    value = sp.Matrix([e for Fi in F for e in Fi[3:5]])
+    doc = "Joint forces (f1x, f1y, f2x, f2y, ...): force of link i-1 on link i along x_i, y_i, in frame i."
+    return [Function(ws.name("forces"), ws.model.id, "forces", doc, ws.inputs(*STATE), (Output("f", Matrix(value)),))]
+
+
+QUANTITIES: tuple[Quantity, ...] = (
+    Quantity("Ke", "kinematics", "pose of the last frame by base-frame conjugations (thesis 3.1.2)",
+             ("q", "p"), (("T", "4 x 4"),), _conjugation),
+    Quantity("Kl", "kinematics", "pose of the last frame by local frames, the Lie-group method (thesis 3.1.3)",
+             ("q", "p"), (("T", "4 x 4"),), _local_frames),
+    Quantity("Kq", "kinematics", "tool point and rotation quaternion by the quaternion chain (thesis 3.1.4)",
+             ("q", "p", "x"), (("point", "3 x 1"), ("quaternion", "4 x 1")), _quaternion_chain),
+    Quantity("fk", "kinematics", "pose of the tool frame in the base frame",
+             ("q", "p"), (("T", "4 x 4"),), _forward_kinematics, offered=True, default=True),
+    Quantity("frames", "kinematics", "pose of every joint frame in the base frame, stacked",
+             ("q", "p"), (("T", "4n x 4"),), _frames, offered=True),
+    Quantity("jacobian", "kinematics", "geometric Jacobian, rows (ω, tool-point velocity), base frame",
+             ("q", "p"), (("J", "6 x n"),), _jacobian, offered=True, default=True),
+    Quantity("jacobian_dot", "kinematics", "time derivative of the geometric Jacobian",
+             ("q", "qd", "p"), (("Jdot", "6 x n"),), _jacobian_dot, offered=True),
+    Quantity("ik", "ik", "planar two-link inverse kinematics, one function per elbow branch (thesis 3.3)",
+             ("x", "p"), (("q", "2 x 1"),), _inverse_kinematics),
+    Quantity("ik_motion", "ik", "joint position, velocity and acceleration of a tool motion, per branch (thesis 3.3)",
+             ("x", "xd", "xdd", "p"), (("q", "2 x 1"), ("qd", "2 x 1"), ("qdd", "2 x 1")), _ik_motion,
+             reported_as="ik"),
+    Quantity("tau", "dynamics", "inverse dynamics by recursive Newton-Euler (thesis 2.3.2)",
+             ("q", "qd", "qdd", "p"), (("tau", "n x 1"),), _inverse_dynamics, offered=True, default=True, value=dyn.tau),
+    Quantity("forces", "dynamics", "planar joint forces (f_ix, f_iy) of link i-1 on link i, frame i",
+             ("q", "qd", "qdd", "p"), (("f", "2n x 1"),), _joint_forces),
+    Quantity("M", "dynamics", "joint-space mass matrix", ("q", "p"), (("M", "n x n"),), _mass_matrix,
+             offered=True, default=True, value=dyn.mass_matrix),
+    Quantity("C", "dynamics", "Coriolis matrix of the Christoffel symbols (Mdot - 2C skew)",
+             ("q", "qd", "p"), (("C", "n x n"),), _coriolis, offered=True, default=True, value=dyn.coriolis_matrix),
+    Quantity("g", "dynamics", "gravity torques g(q) = tau(q, 0, 0)", ("q", "p"), (("g", "n x 1"),), _gravity,
+             offered=True, default=True, value=dyn.gravity_vector),
+    Quantity("qdd", "dynamics", "forward dynamics by an L D L^T solve of M; C returns the failing pivot",
+             ("q", "qd", "tau", "p"), (("qdd", "n x 1"),), _forward_dynamics, offered=True, default=True),
+    Quantity("regressor", "dynamics", "dynamic regressor: tau = Y pi, pi the standard inertial parameters",
+             ("q", "qd", "qdd", "p"), (("Y", "n x 10n+2m"),), _regressor, offered=True),
+    Quantity("base_regressor", "dynamics", "base regressor: tau = Yb beta, beta the base parameters",
+             ("q", "qd", "qdd", "p"), (("Yb", "n x b"),), _base_regressor, offered=True),
+    Quantity("dtau_dq", "dynamics", "partial derivatives d tau / d q", ("q", "qd", "qdd", "p"),
+             (("dtau_dq", "n x n"),), _dtau_dq, offered=True, value=dtau_dq),
+    Quantity("dtau_dqd", "dynamics", "partial derivatives d tau / d qd", ("q", "qd", "qdd", "p"),
+             (("dtau_dqd", "n x n"),), _dtau_dqd, offered=True, value=dtau_dqd),
+)
+REGISTRY: dict[str, Quantity] = {q.name: q for q in QUANTITIES}
+OFFERED = tuple(q.name for q in QUANTITIES if q.offered)
+DEFAULT = tuple(q.name for q in QUANTITIES if q.default)
+
+
+def functions_of(ws: Workspace, quantities) -> list[Function]:
+    """The Functions of ``quantities`` (registry names) for one workspace, in the order given."""
+    return [fn for name in quantities for fn in REGISTRY[name].build(ws)]
+
+
+def functions_for(model: Model, quantities, prefix: str | None = None, motors: bool = True) -> list[Function]:
+    """The Functions of ``quantities`` for a model, named ``<prefix>_<quantity>`` (prefix: the model id)."""
+    return functions_of(Workspace(model, model.id if prefix is None else prefix, motors), quantities)
+
+
+# --- the shipped models ------------------------------------------------------------------------
+
+# identification and derivatives: emitted for the two planar arms and the PUMA 560
 IDENTIFICATION = ("regressor", "base_regressor", "dtau_dq", "dtau_dqd")
 IDENTIFIED = ("thesis_planar2", "siciliano_planar2", "puma560")  # each gets generated/<id>/base_parameters.md
 
 
-def _inputs(model: Model, *groups: str) -> tuple[Input, ...]:
-    out = []
-    for group in groups:
-        symbols = {"q": model.q, "qd": model.qd, "qdd": model.qdd}.get(group)
-        if symbols is not None:
-            out.append(Input(group, tuple(symbols)))
-    if model.parameters:
-        out.append(Input("p", tuple(model.parameters)))
-    return tuple(out)
+@dataclass(frozen=True)
+class Shipped:
+    """What one shipped model emits: ``model`` makes the emitted model from the loaded one."""
+
+    model_id: str
+    prefix: str
+    quantities: tuple[str, ...]
+    model: Callable[[Model], Model] = lambda m: m
 
 
-def _with_point(inputs, point):
-    """The tool point comes third, after q and p (and second for a model without p)."""
-    return inputs + (Input("x", tuple(point)),)
+def _symbolic_inertia(p560: Model) -> Model:
+    """The PUMA 560 with its inertial parameters as symbols (puma560_sym): numbers for the geometry."""
+    return numeric(symbolic_inertia(p560), keep=inertial_symbols(p560))
 
 
-def kinematics_functions(model: Model, prefix: str, quantities) -> list[Function]:
-    out = []
-    q_in = _inputs(model, "q")
-    for quantity in quantities:
-        name = f"{prefix}_{quantity.lower()}"
-        if quantity == "Ke":
-            doc = "Ke: product of the base-frame conjugations [R, (I - R)t; 0 1] (thesis 3.1.2)."
-            out.append(Function(name, model.id, "Ke", doc, q_in, (Output("T", Matrix(kin.Ke(model))),)))
-        elif quantity == "Kl":
-            doc = "Kl: product of the local-frame transforms [R, t; 0 1]: pose of the last frame (thesis 3.1.3)."
-            out.append(Function(name, model.id, "Kl", doc, q_in, (Output("T", Matrix(kin.Kl(model))),)))
-        elif quantity == "Kq":
-            point = tuple(sp.Dummy(n, real=True) for n in ("x", "y", "z"))
-            p, quat = kin.Kq(model, point)
-            doc = ("Kq: quaternion chain of thesis 3.1.4: tool point (x, y, z) of the last frame in the base "
-                   "frame, and the total rotation quaternion [q0, qx, qy, qz].")
-            out.append(Function(name, model.id, "Kq", doc, _with_point(q_in, point),
-                                (Output("point", Matrix(p)), Output("quaternion", Matrix(quat)))))
-        elif quantity == "fk":
-            doc = "Forward kinematics: pose of the end effector (tool frame) in the base frame."
-            T, steps = kin.structured(kin.fk, model)
-            out.append(Function(name, model.id, "fk", doc, q_in, (Output("T", Matrix(T)),), steps))
-        elif quantity == "frames":
-            doc = ("Pose of every joint frame in the base frame: T_0_1 stacked over ... T_0_n, a (4 n) x 4 "
-                   "matrix (rows 4 (j - 1) ... 4 j - 1 hold T_0_j).")
-            stacked, steps = kin.structured(lambda m, program=None: sp.Matrix.vstack(*kin.frames(m, program)), model)
-            out.append(Function(name, model.id, "frames", doc, q_in, (Output("T", Matrix(stacked)),), steps))
-        elif quantity == "jacobian":
-            doc = ("Geometric Jacobian of the end effector, 6 x n: rows (wx, wy, wz, vx, vy, vz), angular "
-                   "velocity and tool-point velocity in the base frame.")
-            J, steps = kin.structured(kin.jacobian, model)
-            out.append(Function(name, model.id, "jacobian", doc, q_in, (Output("J", Matrix(J)),), steps))
-        elif quantity == "jacobian_dot":
-            program = Program()
-            value = jacobian_dot(model, program)
-            doc = ("Time derivative of the geometric Jacobian, Jdot(q, qd), 6 x n, rows as in the Jacobian: "
-                   "Jdot qd + J qdd is the angular acceleration and the tool point's acceleration (base frame).")
-            out.append(Function(name, model.id, "jacobian_dot", doc, _inputs(model, "q", "qd"),
-                                (Output("Jdot", Matrix(value)),), tuple(program.needed(list(value)))))
-        elif quantity == "ik":
-            xy = tuple(sp.Dummy(n, real=True) for n in ("x", "y"))
-            for branch in BRANCHES:
-                q, reach = planar_ik(model, *xy, branch)
-                doc = (f"Inverse kinematics ({branch}: theta2 {'>' if branch == 'elbow_down' else '<'} 0) of the "
-                       "tool point (x, y) (thesis 3.3 a); no result out of reach: C returns 1, Octave raises an error, "
-                       "CasADi gives NaN.")
-                inputs = (Input("x", xy),) + _inputs(model)
-                out.append(Function(f"{name}_{branch}", model.id, "ik", doc, inputs, (Output("q", Matrix(q)),),
-                                    branch=branch, checks=((reach, "point out of reach"),)))
-        elif quantity == "ik_motion":
-            for branch in BRANCHES:
-                symbols, assignments, q, qd, qdd, checks = planar_ik_motion(model, branch)
-                doc = (f"Joint motion ({branch}) of a tool motion (thesis 3.3): q = IK(x), qd = J^-1 xd, "
-                       "qdd = J^-1 (xdd - Jdot qd), J the tool-point rows of the Jacobian. No result out of reach "
-                       "(C returns 1) or at a singular configuration, |sin(theta2)| < 1e-6 (C returns 2); "
-                       "Octave raises an error, CasADi gives NaN.")
-                inputs = tuple(Input(n, s) for n, s in symbols.items()) + _inputs(model)
-                outputs = (Output("q", Matrix(q)), Output("qd", Matrix(qd)), Output("qdd", Matrix(qdd)))
-                out.append(Function(f"{prefix}_ik_motion_{branch}", model.id, "ik", doc, inputs, outputs,
-                                    assignments, branch=branch, checks=checks))
-    return out
+SHIPPED: tuple[Shipped, ...] = (
+    Shipped("thesis_puma", "thesis_puma", ("Ke", "Kl", "Kq")),
+    Shipped("thesis_planar2", "thesis_planar2", ("fk", "jacobian", "jacobian_dot", "ik", "ik_motion",
+                                                 "tau", "forces", "M", "C", "g") + IDENTIFICATION),
+    Shipped("siciliano_planar2", "siciliano_planar2", ("jacobian_dot", "tau", "M", "C", "g", "qdd") + IDENTIFICATION,
+            numeric),
+    Shipped("puma560", "puma560", ("fk", "jacobian", "jacobian_dot", "tau", "M", "C", "g", "qdd") + IDENTIFICATION,
+            numeric),
+    Shipped("puma560", "puma560_sym", ("tau", "M", "C", "g", "qdd"), _symbolic_inertia),
+)
 
 
-def dynamics_functions(model: Model, prefix: str, quantities, motors: bool = True) -> list[Function]:
-    out = []
-    for quantity in quantities:
-        program = Program()
-        if quantity == "tau":
-            value, groups, outname = dyn.tau(model, motors=motors, program=program), ("q", "qd", "qdd"), "tau"
-            doc = "Inverse dynamics tau(q, qd, qdd) by recursive Newton-Euler (thesis 2.3.2)."
-        elif quantity == "M":
-            value, groups, outname = dyn.mass_matrix(model, motors=motors, program=program), ("q",), "M"
-            doc = "Joint-space mass matrix M(q)."
-        elif quantity == "C":
-            value, groups, outname = dyn.coriolis_matrix(model, motors=motors, program=program), ("q", "qd"), "C"
-            doc = "Coriolis/centrifugal matrix C(q, qd) of the Christoffel symbols (Mdot - 2C skew)."
-        elif quantity == "g":
-            value, groups, outname = dyn.gravity_vector(model, motors=motors, program=program), ("q",), "g"
-            doc = "Gravity torques g(q) = tau(q, 0, 0)."
-        elif quantity == "qdd":
-            applied = tuple(sp.Dummy(f"tau{i + 1}", real=True) for i in range(model.dof))
-            value, checks = dyn.forward_dynamics(model, applied, motors=motors, program=program, with_checks=True)
-            doc = ("Forward dynamics qdd = M(q)^-1 (tau - C(q, qd) qd - g(q)), by an L D L^T solve. M must be "
-                   f"positive definite: where pivot j of L D L^T is not above {float(dyn.SINGULAR_PIVOT):g} tr M "
-                   "(joints whose links carry no mass or inertia, or a singular configuration) there is no result: "
-                   "C returns j, Octave raises an error, CasADi gives NaN.")
-            inputs = _inputs(model, "q", "qd")
-            inputs = inputs[:2] + (Input("tau", applied),) + inputs[2:]
-            out.append(Function(f"{prefix}_qdd", model.id, "qdd", doc, inputs, (Output("qdd", Matrix(value)),),
-                                tuple(program.assignments), checks=checks))
-            continue
-        elif quantity == "regressor":
-            value, pi = regressor(model, program=program)
-            groups, outname = ("q", "qd", "qdd"), "Y"
-            doc = (f"Dynamic regressor Y(q, qd, qdd), {value.rows} x {value.cols}: tau = Y pi, linear in the "
-                   f"standard parameters pi (joint frames; XX..ZZ about the joint origin, MX..MZ = m c, M, and "
-                   f"rotor IA, MA): pi = ({', '.join(s.name for s in pi)}).")
-        elif quantity == "base_regressor":
-            value, bp = base_regressor(model, program=program)
-            groups, outname = ("q", "qd", "qdd"), "Yb"
-            doc = (f"Base regressor Yb(q, qd, qdd), {value.rows} x {value.cols}: tau = Yb beta, beta the "
-                   f"{bp.count} base parameters (identifiable combinations of the standard parameters of the "
-                   f"regressor; formulas in base_parameters.md): beta = ({', '.join(s.name for s in bp.base)}).")
-        elif quantity == "dtau_dq":
-            value, groups, outname = dtau_dq(model, motors=motors, program=program), ("q", "qd", "qdd"), "dtau_dq"
-            doc = ("Partial derivatives of the inverse dynamics, dtau_dq(i, j) = d tau_i / d q_j at (q, qd, qdd), "
-                   "in closed form (the Newton-Euler recursion differentiated step by step).")
-        elif quantity == "dtau_dqd":
-            value, groups, outname = dtau_dqd(model, motors=motors, program=program), ("q", "qd", "qdd"), "dtau_dqd"
-            doc = ("Partial derivatives of the inverse dynamics, dtau_dqd(i, j) = d tau_i / d qd_j at (q, qd, qdd), "
-                   "in closed form (the Newton-Euler recursion differentiated step by step; d tau / d qdd is M).")
-        elif quantity == "forces":
-            F = dyn.forces(model, motors=motors)
-            value = sp.Matrix([e for Fi in F for e in Fi[3:5]])
-            groups, outname = ("q", "qd", "qdd"), "f"
-            doc = "Joint forces (f1x, f1y, f2x, f2y, ...): force of link i-1 on link i along x_i, y_i, in frame i."
-        else:
-            continue
-        out.append(Function(f"{prefix}_{quantity.lower()}",
-                            model.id, quantity, doc, _inputs(model, *groups), (Output(outname, Matrix(value)),),
-                            tuple(program.assignments)))
-    return out
+def shipped_workspaces() -> list[tuple[Shipped, Workspace]]:
+    """A workspace per entry of ``SHIPPED``, in order."""
+    return [(s, Workspace(s.model(load(s.model_id)), s.prefix)) for s in SHIPPED]
 
 
-def functions() -> list[Function]:
-    """Every emitted function, in a fixed order."""
-    fns: list[Function] = []
-    puma = load("thesis_puma")
-    fns += kinematics_functions(puma, "thesis_puma", ("Ke", "Kl", "Kq"))
-    planar = load("thesis_planar2")
-    fns += kinematics_functions(planar, "thesis_planar2", ("fk", "jacobian", "jacobian_dot", "ik", "ik_motion"))
-    fns += dynamics_functions(planar, "thesis_planar2", ("tau", "forces", "M", "C", "g") + IDENTIFICATION)
-    sic = numeric(load("siciliano_planar2"))
-    fns += kinematics_functions(sic, "siciliano_planar2", ("jacobian_dot",))
-    fns += dynamics_functions(sic, "siciliano_planar2", ("tau", "M", "C", "g", "qdd") + IDENTIFICATION)
-    p560 = load("puma560")
-    num = numeric(p560)
-    fns += kinematics_functions(num, "puma560", ("fk", "jacobian", "jacobian_dot"))
-    fns += dynamics_functions(num, "puma560", ("tau", "M", "C", "g", "qdd") + IDENTIFICATION)
-    sym = numeric(symbolic_inertia(p560), keep=inertial_symbols(p560))
-    fns += dynamics_functions(sym, "puma560_sym", ("tau", "M", "C", "g", "qdd"))
-    return fns
+def functions(workspaces: list[tuple[Shipped, Workspace]] | None = None) -> list[Function]:
+    """Every emitted function of the shipped models, in a fixed order."""
+    workspaces = shipped_workspaces() if workspaces is None else workspaces
+    return [fn for shipped, ws in workspaces for fn in functions_of(ws, shipped.quantities)]
+
+
+def markdown_table() -> str:
+    """The table of quantities in docs/generated-code.md (a test holds the docs to it)."""
+    lines = ["| quantity | computes | arguments | outputs | `derive emit` |", "|---|---|---|---|---|"]
+    for q in QUANTITIES:
+        outputs = ", ".join(f"`{name}` {shape}" for name, shape in q.outputs)
+        emit = "default" if q.default else "on request" if q.offered else "shipped models only"
+        lines.append(f"| `{q.name}` | {q.summary} | {', '.join(q.arguments)} | {outputs} | {emit} |")
+    return "\n".join(lines) + "\n"

@@ -17,9 +17,11 @@ from pathlib import Path
 
 import sympy as sp
 
+from derive import catalog
 from derive import kinematics as kin
 from derive.algebra.expr import ExpressionError, parse_expression
-from derive.models.loader import ID_PATTERN, available_models, is_identifier, load
+from derive.models.bounds import ID_PATTERN, is_identifier
+from derive.models.loader import available_models, load
 from derive.algebra.messages import clipped, one_line, quoted, shown
 from derive.models.model import Model, ModelError, numeric
 from derive.reports.notation import matrix_entries, step_entries, thesis_text
@@ -28,9 +30,8 @@ from derive.codegen.printers.base import UnprintableError
 
 EXIT_USAGE = 2
 METHODS = ("Ke", "Kl", "Kq", "fk", "dh", "poe")
-EMIT_QUANTITIES = ("fk", "jacobian", "tau", "M", "C", "g", "qdd")
-# on request: every joint frame, the dynamic and base regressors, derivatives of tau and J
-EMIT_EXTRA = ("frames", "jacobian_dot", "regressor", "base_regressor", "dtau_dq", "dtau_dqd")
+# what `derive dynamics` prints: the registry's dynamics with a closed form, the joint forces, and G (= g)
+DYNAMICS = tuple(q.name for q in catalog.QUANTITIES if q.value is not None) + ("forces", "G")
 
 
 class UsageError(Exception):
@@ -61,9 +62,10 @@ def _parser() -> argparse.ArgumentParser:
     fk.add_argument("--point", default="x,y,z", metavar="X,Y,Z", help="tool point in the last frame for Kq")
     fk.add_argument("--notation", choices=("thesis", "sympy"), default="thesis",
                     help="thesis: C1 = cos(theta1), S1 = sin(theta1) (default)")
-    dy = sub.add_parser("dynamics", help="print τ, M, C, G or joint forces by Newton–Euler (thesis 2.3.2)")
+    dy = sub.add_parser("dynamics", help="print τ, M, C, g (or G), ∂τ/∂q, ∂τ/∂q̇ or joint forces by Newton–Euler "
+                        "(thesis 2.3.2)")
     dy.add_argument("model")
-    dy.add_argument("--quantity", choices=("tau", "M", "C", "G", "forces"), default="tau")
+    dy.add_argument("--quantity", choices=DYNAMICS, default="tau")
     dy.add_argument("--no-motors", action="store_true", help="links only, even if the model has motors")
     dy.add_argument("--numeric", action="store_true", help="substitute the model's named values first")
     td = sub.add_parser("thesis-diff", help="check every transcribed thesis formula; print the summary")
@@ -75,9 +77,8 @@ def _parser() -> argparse.ArgumentParser:
     em.add_argument("--base", help="URDF: base link of the chain (default: the root link)")
     em.add_argument("--tip", help="URDF: tip link of the chain (default: the only leaf)")
     em.add_argument("--id", dest="model_id", help="name prefix of the functions (default: the robot's name)")
-    em.add_argument("--quantities", default=",".join(EMIT_QUANTITIES), metavar="Q,...",
-                    help=f"what to emit, from {','.join(EMIT_QUANTITIES + EMIT_EXTRA)} "
-                         f"(default: {','.join(EMIT_QUANTITIES)})")
+    em.add_argument("--quantities", default=",".join(catalog.DEFAULT), metavar="Q,...",
+                    help=f"what to emit, from {','.join(catalog.OFFERED)} (default: {','.join(catalog.DEFAULT)})")
     bp = sub.add_parser("base-parameters", help="print the base parameters of a robot: the identifiable "
                         "combinations of its inertial parameters, as formulas, and their values")
     bp.add_argument("robot", help="a .urdf file, a model .toml file, or a shipped model id")
@@ -221,7 +222,7 @@ def cmd_dynamics(args) -> int:
             for name, k in zip(("nx", "ny", "nz", "fx", "fy", "fz"), range(6)):
                 show(f"{name[0]}{i}{name[1]}", F[k])
         return 0
-    build = {"tau": dyn.tau, "M": dyn.mass_matrix, "C": dyn.coriolis_matrix, "G": dyn.gravity_vector}[args.quantity]
+    build = catalog.REGISTRY["g" if args.quantity == "G" else args.quantity].value
     # a long chain's closed forms are out of reach: its recursion's recorded steps come first
     value, steps = kin.structured(lambda model, program=None: build(model, motors=motors, program=program), m)
     print(f"{args.quantity}:")
@@ -265,14 +266,12 @@ def robot_model(ref: str, base: str | None = None, tip: str | None = None, model
 
 
 def cmd_emit(args) -> int:
-    from derive.catalog import dynamics_functions, kinematics_functions
     from derive.codegen.emit import emit_all
 
     wanted = [q.strip() for q in args.quantities.split(",") if q.strip()]
-    unknown = [q for q in wanted if q not in EMIT_QUANTITIES + EMIT_EXTRA]
+    unknown = [q for q in wanted if q not in catalog.OFFERED]
     if unknown or not wanted:
-        raise UsageError(f"--quantities: unknown {shown(unknown)}; expected some of "
-                         f"{', '.join(EMIT_QUANTITIES + EMIT_EXTRA)}")
+        raise UsageError(f"--quantities: unknown {shown(unknown)}; expected some of {', '.join(catalog.OFFERED)}")
     if args.model_id is not None and not is_identifier(args.model_id):
         raise UsageError(f"--id {quoted(args.model_id)}: expected an identifier matching {ID_PATTERN.pattern} "
                          "(letters, digits and _, not starting with a digit, at most 48 characters)")
@@ -281,19 +280,16 @@ def cmd_emit(args) -> int:
     protected = (Path(args.robot),) if Path(args.robot).exists() else ()
     check_target(args.out, protected)  # before the derivation: a refused folder costs nothing
     say(f"{model.id}: {model.dof} joints ({', '.join(clipped(j.name, 40) for j in model.joints)})")
-    kin_q = [q for q in wanted if q in ("fk", "frames", "jacobian", "jacobian_dot")]
-    dyn_q = [q for q in wanted if q not in kin_q]
+    workspace = catalog.Workspace(model, model.id)
     fns = []
-    for quantity in kin_q:
+    # kinematics first, then dynamics, each in the order asked
+    for quantity in sorted(dict.fromkeys(wanted), key=lambda q: catalog.REGISTRY[q].kind != "kinematics"):
         say(f"{model.id}: deriving {quantity}")
-        fns += kinematics_functions(model, model.id, (quantity,))
-    for quantity in dyn_q:
-        say(f"{model.id}: deriving {quantity}")
-        fns += dynamics_functions(model, model.id, (quantity,), motors=True)
+        fns += catalog.functions_of(workspace, (quantity,))
     files = emit_all(fns, say, prefix="")
     if "base_regressor" in wanted:  # the β that multiply Y_b: their formulas in π, and values for this robot
         from derive.reports.base_parameters import markdown
-        files["base_parameters.md"] = markdown(model)
+        files["base_parameters.md"] = markdown(model, workspace.base_parameters)
     write_tree(files, args.out, protected)
     say(f"wrote {len(files)} files to {clipped(args.out, 200)}")
     return 0

@@ -15,7 +15,7 @@ from pathlib import Path
 from derive.models.loader import available_models, load, load_model
 from derive.models.model import numeric
 from derive.reports.base_parameters import markdown as base_parameters_md
-from derive.catalog import IDENTIFIED, dynamics_functions, functions
+from derive.catalog import IDENTIFIED, functions, functions_for, shipped_workspaces
 from derive.codegen.emit import emit_all
 from derive.reports.markdown import dynamics_report, kinematics_report
 from derive.reports.ops import ops_md
@@ -39,15 +39,19 @@ def products(progress: Callable[[str], None] = lambda _: None) -> dict[str, str 
         if model.dof <= CLOSED_FORM_DOF and any(j.link.mass != 0 for j in model.joints):
             progress(f"{model_id}: dynamics in closed form")
             out[f"{model_id}/dynamics.md"] = dynamics_report(model, REPO_ROOT)
+    workspaces = shipped_workspaces()
     for model_id in IDENTIFIED:
         progress(f"{model_id}: base parameters")
-        out[f"{model_id}/base_parameters.md"] = base_parameters_md(numeric(load(model_id)))
+        model = numeric(load(model_id))
+        # found once: the base regressor of the same model reuses them
+        ws = next((ws for s, ws in workspaces if ws.prefix == model_id and ws.model == model), None)
+        out[f"{model_id}/base_parameters.md"] = base_parameters_md(model, None if ws is None else ws.base_parameters)
     progress("deriving the emitted functions")
-    out.update(emit_all(functions(), progress))
+    out.update(emit_all(functions(workspaces), progress))
     progress("operation counts")
     out["ops.md"] = ops_md(out["manifest.json"])
     progress("scaling study: random chains of 2 to 12 joints")
-    out.update(scaling_products(lambda model, quantities: dynamics_functions(model, model.id, quantities)))
+    out.update(scaling_products(functions_for))
     progress("thesis diff: checking every transcribed formula")
     out.update(thesis_products())
     progress("trajectories of thesis 3.3-3.4: joint motion, torques, figures")

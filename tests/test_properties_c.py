@@ -14,7 +14,7 @@ import pytest
 import sympy as sp
 from hypothesis import HealthCheck, given, settings
 
-from derive.catalog import dynamics_functions
+from derive.catalog import functions_for
 from derive.dynamics.terms import coriolis_matrix, mass_matrix
 from derive.codegen.emit import emit_c
 from derive.models.loader import load_model_text
@@ -61,7 +61,7 @@ def test_emitted_c_of_random_chains(tmp_path):
     for k in range(EMITTED_CHAINS):
         model = load_model_text(chain_text(_random_joints(rng, rng.randint(2, 7))).replace(
             'id = "random"', f'id = "chain{k}"'), f"<chain {k}>")
-        for fn in dynamics_functions(model, f"chain{k}", ("tau", "M")):
+        for fn in functions_for(model, ("tau", "M"), prefix=f"chain{k}"):
             header, source = emit_c(lower(fn), f"{fn.name}.h")
             (tmp_path / f"{fn.name}.h").write_text(header)
             (tmp_path / f"{fn.name}.c").write_text(source)

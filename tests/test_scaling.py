@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from derive.reports import scaling
-from derive.catalog import dynamics_functions
+from derive.catalog import functions_for
 from derive.codegen.passes import lower
 from derive.algebra.program import Program, lambdify
 
@@ -56,7 +56,7 @@ def test_tau_op_count_is_linear_in_n(table):
 
 def test_rows_rederived(table):
     for n in (3, 7):
-        row = scaling.counts(scaling.chain(n), lambda m, qs: dynamics_functions(m, m.id, qs))
+        row = scaling.counts(scaling.chain(n), functions_for)
         assert {k: str(v) for k, v in row.items()} == table[n - 2]
 
 
@@ -64,7 +64,7 @@ def test_emitted_tau_of_a_study_chain_is_the_independent_recursion():
     from test_dynamics_reference import num_chain, rnea_np
 
     model = scaling.chain(7)
-    fn = dynamics_functions(model, model.id, ("tau",))[0]
+    fn = functions_for(model, ("tau",))[0]
     low = lower(fn)
     program = Program()
     program.assignments.extend(low.temporaries)

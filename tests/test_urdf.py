@@ -24,7 +24,8 @@ from derive.algebra import quaternion as quat
 from derive.models.loader import load
 from derive.models.model import ModelError
 from derive.algebra.trig import trig_equal
-from derive.models.urdf import link_poses, load_urdf
+from derive.kinematics.forward import link_poses
+from derive.models.urdf import load_urdf
 
 pin = pytest.importorskip("pinocchio")
 

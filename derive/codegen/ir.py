@@ -13,18 +13,20 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-QUANTITIES = ("Ke", "Kl", "Kq", "fk", "frames", "jacobian", "ik", "tau", "forces", "M", "C", "g", "qdd",
-              "regressor", "base_regressor", "dtau_dq", "dtau_dqd", "jacobian_dot")
 
 
 @dataclass(frozen=True)
 class Input:
+    """One flat array argument: ``name`` in code, ``symbols`` its entries in order."""
+
     name: str
     symbols: tuple[sp.Symbol, ...]
 
 
 @dataclass(frozen=True)
 class Output:
+    """One output array: ``name`` in code, ``matrix`` its value (row-major in C, column-major in Octave)."""
+
     name: str
     matrix: sp.ImmutableMatrix
 
@@ -35,6 +37,9 @@ class Output:
 
 @dataclass(frozen=True)
 class Function:
+    """One emitted function: ``model`` is the model's id, ``quantity`` the name of the registry entry
+    (:data:`derive.catalog.QUANTITIES`) that built it, ``doc`` the text of its header comment."""
+
     name: str
     model: str
     quantity: str
@@ -47,8 +52,8 @@ class Function:
     checks: tuple[tuple[sp.Expr, str], ...] = field(default=())
 
     def __post_init__(self):
-        if self.quantity not in QUANTITIES:
-            raise ValueError(f"{self.name}: unknown quantity {self.quantity!r}")
+        if not self.quantity:
+            raise ValueError(f"{self.name}: no quantity")
         for i in self.inputs:
             names = [s.name for s in i.symbols]
             if len(set(names)) != len(names):  # the manifest maps each name of an input to its name in code

@@ -31,11 +31,12 @@ import sympy as sp
 from derive.algebra import geometry as g
 from derive.algebra import quaternion as quat
 from derive.models.model import Joint, Model, compose, fold_constants, tree_size
+from derive.models.urdf import UrdfChain
 from derive.algebra.program import Program
 
 __all__ = ["structured", "joint_motion", "local_transforms", "Kl", "fk", "base_transforms", "Ke", "home_pose",
            "joint_quaternion", "KqStep", "Kq_steps", "Kq", "Kq_one_line", "Kq_dual", "dh_transforms",
-           "dh_fk", "space_screws", "poe_space", "poe_local", "frames", "jacobian"]
+           "dh_fk", "space_screws", "poe_space", "poe_local", "frames", "jacobian", "link_poses"]
 
 
 # Closed forms of at most this many tree nodes (all entries together) are written out;
@@ -292,3 +293,9 @@ def _jacobian_from_frames(model: Model, program: Program) -> sp.Matrix:
         else:
             J[3:, k] = z
     return J
+
+
+def link_poses(chain: UrdfChain) -> dict[str, sp.Matrix]:
+    """Pose in the base frame of every URDF link on the chain (or carried by it), symbolic in q."""
+    T = [sp.eye(4)] + frames(chain.model)
+    return {name: T[k] * pose for name, (k, pose) in chain.links.items()}

@@ -42,7 +42,7 @@ from derive.models.bounds import MAX_DOF, MAX_FILE_BYTES, identifier_from, posit
 from derive.algebra.messages import listing, one_line, quoted, shown
 from derive.models.model import BaseForm, Joint, Link, LocalForm, Matrix, Model, ModelError, home_frames
 
-__all__ = ["load_urdf", "UrdfChain", "link_poses"]
+__all__ = ["load_urdf", "UrdfChain"]
 
 MOVING = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
 UNSUPPORTED = {"floating", "planar"}
@@ -452,11 +452,3 @@ def _carry_fixed(r: _Reader, link: str, frame: int, pose: sp.Matrix, children, o
         child_pose, _ = _then(parent_pose, None, j)
         carried[j.child] = (frame, child_pose)
         stack.extend((k, child_pose) for k in reversed(children.get(j.child, [])))
-
-
-def link_poses(chain: UrdfChain) -> dict[str, sp.Matrix]:
-    """Pose in the base frame of every URDF link on the chain (or carried by it), symbolic in q."""
-    from derive.kinematics.forward import frames
-
-    T = [sp.eye(4)] + frames(chain.model)
-    return {name: T[k] * pose for name, (k, pose) in chain.links.items()}

@@ -28,7 +28,8 @@ QUANTITIES = ("tau", "M", "g")
 SEED = 2012
 AXES = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (-1, 0, 0), (0, -1, 0), (0, 0, -1)]
 ANGLES = ["0", "pi/2", "-pi/2", "pi"]
-# The emitted functions of a model for some quantities: the app layer's catalog (reports sit below it)
+# The emitted functions of a model for some quantities: derive.catalog.functions_for, passed in
+# by the app layer (reports sit below the catalog)
 FunctionsOf = Callable[[Model, tuple[str, ...]], list[Function]]
 COLUMNS = ["n", "joints"] + [f"{q}_{k}" for q in QUANTITIES for k in ("mul", "add", "ops", "trig")]
 
