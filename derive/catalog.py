@@ -316,17 +316,18 @@ def functions_for(model: Model, quantities, prefix: str | None = None, motors: b
 
 # identification and derivatives: emitted for the two planar arms and the PUMA 560
 IDENTIFICATION = ("regressor", "base_regressor", "dtau_dq", "dtau_dqd")
-IDENTIFIED = ("thesis_planar2", "siciliano_planar2", "puma560")  # each gets generated/<id>/base_parameters.md
 
 
 @dataclass(frozen=True)
 class Shipped:
-    """What one shipped model emits: ``model`` makes the emitted model from the loaded one."""
+    """What one shipped model emits: ``model`` makes the emitted model from the loaded one;
+    ``base_parameters_report``: make derive writes generated/<model_id>/base_parameters.md."""
 
     model_id: str
     prefix: str
     quantities: tuple[str, ...]
     model: Callable[[Model], Model] = lambda m: m
+    base_parameters_report: bool = False
 
 
 def _symbolic_inertia(p560: Model) -> Model:
@@ -337,11 +338,12 @@ def _symbolic_inertia(p560: Model) -> Model:
 SHIPPED: tuple[Shipped, ...] = (
     Shipped("thesis_puma", "thesis_puma", ("Ke", "Kl", "Kq")),
     Shipped("thesis_planar2", "thesis_planar2", ("fk", "jacobian", "jacobian_dot", "ik", "ik_motion",
-                                                 "tau", "forces", "M", "C", "g") + IDENTIFICATION),
+                                                 "tau", "forces", "M", "C", "g") + IDENTIFICATION,
+            base_parameters_report=True),
     Shipped("siciliano_planar2", "siciliano_planar2", ("jacobian_dot", "tau", "M", "C", "g", "qdd") + IDENTIFICATION,
-            numeric),
+            numeric, base_parameters_report=True),
     Shipped("puma560", "puma560", ("fk", "jacobian", "jacobian_dot", "tau", "M", "C", "g", "qdd") + IDENTIFICATION,
-            numeric),
+            numeric, base_parameters_report=True),
     Shipped("puma560", "puma560_sym", ("tau", "M", "C", "g", "qdd"), _symbolic_inertia),
 )
 

@@ -12,10 +12,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from derive.models.loader import available_models, load, load_model
-from derive.models.model import numeric
+from derive.models.loader import available_models, load_model
 from derive.reports.base_parameters import markdown as base_parameters_md
-from derive.catalog import IDENTIFIED, functions, functions_for, shipped_workspaces
+from derive.catalog import functions, functions_for, shipped_workspaces
 from derive.codegen.emit import emit_all
 from derive.reports.markdown import dynamics_report, kinematics_report
 from derive.reports.ops import ops_md
@@ -40,12 +39,10 @@ def products(progress: Callable[[str], None] = lambda _: None) -> dict[str, str 
             progress(f"{model_id}: dynamics in closed form")
             out[f"{model_id}/dynamics.md"] = dynamics_report(model, REPO_ROOT)
     workspaces = shipped_workspaces()
-    for model_id in IDENTIFIED:
-        progress(f"{model_id}: base parameters")
-        model = numeric(load(model_id))
-        # found once: the base regressor of the same model reuses them
-        ws = next((ws for s, ws in workspaces if ws.prefix == model_id and ws.model == model), None)
-        out[f"{model_id}/base_parameters.md"] = base_parameters_md(model, None if ws is None else ws.base_parameters)
+    for shipped, ws in workspaces:
+        if shipped.base_parameters_report:  # found once: the base regressor of the same workspace reuses them
+            progress(f"{shipped.model_id}: base parameters")
+            out[f"{shipped.model_id}/base_parameters.md"] = base_parameters_md(ws.model, ws.base_parameters)
     progress("deriving the emitted functions")
     out.update(emit_all(functions(workspaces), progress))
     progress("operation counts")
