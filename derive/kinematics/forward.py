@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import reduce
+from typing import NamedTuple
 
 import sympy as sp
 
@@ -69,7 +70,14 @@ def inlined_size(program: Program, exprs) -> int:
     return sum(tree_size(e, memo) for e in exprs)
 
 
-def structured(build, model: Model, *args, budget: int = CLOSED_FORM_NODES):
+class Structured(NamedTuple):
+    """A derived value and the recorded assignments (symbol, expression) it refers to (none: closed form)."""
+
+    value: sp.Matrix | tuple
+    steps: tuple[tuple[sp.Symbol, sp.Expr], ...]
+
+
+def structured(build, model: Model, *args, budget: int = CLOSED_FORM_NODES) -> Structured:
     """``build(model, *args)`` (a matrix or a tuple of them) and the assignments it refers to.
 
     The exact closed form (no assignments) while it has at most ``budget`` tree nodes, its
@@ -80,10 +88,10 @@ def structured(build, model: Model, *args, budget: int = CLOSED_FORM_NODES):
     """
     program = Program("k")
     if inlined_size(program, _entries(build(model, *args, program=program))) <= budget:
-        return build(model, *args), ()
+        return Structured(build(model, *args), ())
     program = Program("k")
     value = build(fold_constants(model), *args, program=program)
-    return value, tuple(program.needed(_entries(value)))
+    return Structured(value, tuple(program.needed(_entries(value))))
 
 
 def joint_motion(joint: Joint) -> sp.Matrix:

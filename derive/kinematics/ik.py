@@ -10,11 +10,37 @@ solution so that emitted code can refuse unreachable points.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import sympy as sp
 
+from derive.kinematics.forward import jacobian
 from derive.models.model import Model
 
 BRANCHES = ("elbow_down", "elbow_up")
+
+
+class PlanarIk(NamedTuple):
+    """Joint angles (θ1, θ2) of a tool point, and the reach condition ``reach`` ≥ 0 (1 − c2²)."""
+
+    q: sp.Matrix
+    reach: sp.Expr
+
+
+class IkMotion(NamedTuple):
+    """The joint motion of a tool motion, as emitted code computes it.
+
+    ``inputs``: the symbols of x, xd, xdd by argument name; ``assignments``: intermediate values
+    (symbol, expression) in dependency order; ``q``, ``qd``, ``qdd``: 2 × 1 results (rad, rad/s,
+    rad/s²); ``checks``: (expression ≥ 0, message) for the result to exist.
+    """
+
+    inputs: dict[str, tuple[sp.Symbol, ...]]
+    assignments: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    q: sp.Matrix
+    qd: sp.Matrix
+    qdd: sp.Matrix
+    checks: tuple[tuple[sp.Expr, str], ...]
 
 
 def planar_link_lengths(model: Model) -> tuple[sp.Expr, sp.Expr]:
@@ -32,7 +58,7 @@ def planar_link_lengths(model: Model) -> tuple[sp.Expr, sp.Expr]:
     return j2.local.xyz[0], tool[0, 3]
 
 
-def planar_ik(model: Model, x, y, branch: str) -> tuple[sp.Matrix, sp.Expr]:
+def planar_ik(model: Model, x, y, branch: str) -> PlanarIk:
     """(θ1, θ2) for the tool point (x, y), and the reach condition (≥ 0 when reachable)."""
     if branch not in BRANCHES:
         raise ValueError(f"unknown IK branch {branch!r}; expected one of {BRANCHES}")
@@ -42,7 +68,7 @@ def planar_ik(model: Model, x, y, branch: str) -> tuple[sp.Matrix, sp.Expr]:
     s2 = sp.sqrt(reach) if branch == "elbow_down" else -sp.sqrt(reach)
     theta2 = sp.atan2(s2, c2)
     theta1 = sp.atan2(y, x) - sp.atan2(L2 * s2, L1 + L2 * c2)
-    return sp.Matrix([theta1, theta2]), reach
+    return PlanarIk(sp.Matrix([theta1, theta2]), reach)
 
 
 # Below this |sin(theta2)| the Jacobian of the arm (det J = L1 L2 sin(theta2)) counts as singular.
@@ -50,17 +76,13 @@ SINGULAR_SIN = 1e-6
 MOTION_INPUTS = (("x", ("x", "y")), ("xd", ("xd", "yd")), ("xdd", ("xdd", "ydd")))
 
 
-def planar_ik_motion(model: Model, branch: str):
+def planar_ik_motion(model: Model, branch: str) -> IkMotion:
     """Joint motion of a tool motion: q = IK(x), qd = J^-1 xd, qdd = J^-1 (xdd - Jdot qd) (thesis 3.3).
 
-    Returns (inputs, assignments, q, qd, qdd, checks): ``inputs`` the symbols of x, xd, xdd;
-    ``assignments`` intermediate values (name, expression) in dependency order; ``checks``
-    (expression >= 0, message): the point is reachable, and the arm is not singular there
-    (sin^2 theta2 = 1 - c2^2 >= SINGULAR_SIN^2).  J is the tool-point rows of the engine's
-    geometric Jacobian, J^-1 its adjugate over det J.
+    The checks: the point is reachable, and the arm is not singular there
+    (sin² θ2 = 1 − c2² ≥ SINGULAR_SIN²).  J is the tool-point rows of the engine's
+    geometric Jacobian, J⁻¹ its adjugate over det J.
     """
-    from derive.kinematics.forward import jacobian
-
     # Dummies: never the same object as a model symbol of the same name
     inputs = {name: tuple(sp.Dummy(s, real=True) for s in names) for name, names in MOTION_INPUTS}
     (x, y), xd, xdd = inputs["x"], sp.Matrix(inputs["xd"]), sp.Matrix(inputs["xdd"])
@@ -76,4 +98,4 @@ def planar_ik_motion(model: Model, branch: str):
     assignments = tuple(zip(q, q_ik)) + tuple(zip(qd, qd_expr))
     checks = ((reach, "point out of reach"),
               (reach - SINGULAR_SIN**2, "singular configuration (sin(theta2) near 0)"))
-    return inputs, assignments, sp.Matrix(q), sp.Matrix(qd), qdd_expr, checks
+    return IkMotion(inputs, assignments, sp.Matrix(q), sp.Matrix(qd), qdd_expr, checks)
