@@ -15,7 +15,8 @@ from derive import kinematics as kin
 from derive.dynamics.derivatives import dtau_dq, dtau_dqd, tau_derivatives
 from derive.kinematics.derivatives import jacobian_dot
 from derive.models.loader import load, load_model_text
-from derive.models.model import numeric, substitute
+from derive.algebra.exact import substitute
+from derive.models.model import numeric
 from derive.algebra.program import Program, lambdify
 from derive.algebra.trig import trig_equal
 from test_dynamics_reference import num_chain, pinocchio_model, rnea_np

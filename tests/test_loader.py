@@ -20,7 +20,8 @@ from derive.algebra.expr import symbol
 from derive.models import bounds
 from derive.models.bounds import MAX_DOF, MAX_TOML_BYTES
 from derive.models.loader import available_models, load, load_model, load_model_text
-from derive.models.model import ModelError, home_frames
+from derive.models.forms import home_frames
+from derive.models.model import ModelError
 
 PATH = "models/test_arm.toml"
 SHIPPED = ["puma560", "siciliano_planar2", "thesis_planar2", "thesis_puma"]

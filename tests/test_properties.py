@@ -28,7 +28,7 @@ from hypothesis import strategies as st
 from derive import kinematics as kin
 from derive.dynamics.terms import mass_matrix
 from derive.models.loader import load_model_text
-from derive.models.model import substitute
+from derive.algebra.exact import substitute
 from derive.dynamics.newton_euler import Chain, newton_euler, newton_euler_classical
 from test_dynamics_reference import crba_np, fk_np, num_chain, rnea_np
 

@@ -17,7 +17,8 @@ import dataclasses
 
 import sympy as sp
 
-from derive.models.model import Model, inertial_symbols, numeric, substitute, symbolic_inertia
+from derive.algebra.exact import substitute
+from derive.models.model import Model, inertial_symbols, numeric, symbolic_inertia
 from derive.algebra.program import Program
 from derive.dynamics.newton_euler import Chain, newton_euler_classical
 

@@ -31,7 +31,8 @@ import sympy as sp
 
 from derive.algebra import geometry as g
 from derive.algebra import quaternion as quat
-from derive.models.model import Joint, Model, compose, fold_constants, tree_size
+from derive.algebra.exact import compose, fold_constants, tree_size
+from derive.models.model import Joint, Model
 from derive.models.urdf import UrdfChain
 from derive.algebra.program import Program
 

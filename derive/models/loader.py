@@ -27,9 +27,10 @@ from derive.algebra.expr import ExpressionError, NumberText, parse_expression, s
 from derive.algebra.messages import clipped, one_line, quoted, shown
 from derive.models.bounds import (ID_PATTERN, MAX_DOF, MAX_NAMES, MAX_TOML_BYTES, is_identifier,
                                    positive_semidefinite, read_model_file)
-from derive.models.model import (DH_CONVENTIONS, JOINT_TYPES, REVOLUTE, BaseForm, DHForm, Joint, Link,
-                    LocalForm, Matrix, Model, ModelError, Motor, axis_lines_agree, dh_home,
-                    home_frames, local_from_base, vanishes)
+from derive.algebra.exact import vanishes
+from derive.models.forms import axis_lines_agree, dh_home, home_frames, local_from_base
+from derive.models.model import (DH_CONVENTIONS, JOINT_TYPES, REVOLUTE, BaseForm, DHForm, Joint, Link, LocalForm,
+                                 Matrix, Model, ModelError, Motor)
 
 MODELS_DIR = Path(__file__).resolve().parent  # the shipped *.toml sit beside the loader
 DEFAULT_GRAVITY = (0, 0, sp.Rational(-981, 100))
@@ -422,4 +423,4 @@ def form_on_all(raw: list[dict], form: str) -> bool:
     return all(form in r for r in raw)
 
 
-__all__ = ["available_models", "load", "load_model", "load_model_text", "ModelError", "vanishes"]
+__all__ = ["available_models", "load", "load_model", "load_model_text"]

@@ -1,7 +1,8 @@
 """Robot models: frozen data read from TOML model files.
 
 A model is a serial chain of revolute and prismatic joints.  Each joint may be
-written in any of the forms the thesis and the field use (see README):
+written in any of the forms the thesis and the field use (docs/model-files.md;
+how one form gives another: :mod:`derive.models.forms`):
 
 - ``local``: axis in the joint's own frame and the pose of that frame in the
   previous one at the home pose (thesis table 3.2, "Lie groups"; URDF);
@@ -24,9 +25,8 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from derive.algebra import geometry as g
-from derive.algebra import quaternion as quat
 from derive.algebra.messages import clipped, one_line
-from derive.algebra.trig import trig_is_zero
+from derive.algebra.exact import substitute
 
 REVOLUTE, PRISMATIC = "revolute", "prismatic"
 JOINT_TYPES = (REVOLUTE, PRISMATIC)
@@ -164,155 +164,6 @@ class Model:
 
     def value_map(self) -> dict[sp.Symbol, sp.Expr]:
         return dict(self.values)
-
-
-# Exact constants that no longer simplify (cos(3/10), radicals of normalised axes) grow with
-# every product along a chain: a tree of 3^n nodes after n joints, and every SymPy operation
-# on a number that large evaluates it numerically.  A product whose entries pass this many
-# nodes continues in floating point of FLOAT_DIGITS digits, far beyond double precision.
-EXACT_NODES = 200
-FLOAT_DIGITS = 30
-# Two floating-point results agree when they differ by less than this (30-digit arithmetic on
-# metre-scale data leaves differences near 1e-28; a real disagreement is at least 1e-16).
-FLOAT_TOLERANCE = sp.Float("1e-20")
-
-
-def tree_size(expr, memo: dict | None = None) -> int:
-    """Number of nodes of ``expr`` written out as a tree, counted over its shared subtrees
-    (time linear in the number of distinct subexpressions, however large the tree)."""
-    memo = {} if memo is None else memo
-    stack = [sp.sympify(expr)]
-    while stack:
-        e = stack[-1]
-        if e in memo:
-            stack.pop()
-            continue
-        pending = [a for a in e.args if a not in memo]
-        if pending:
-            stack.extend(pending)
-            continue
-        memo[e] = 1 + sum(memo[a] for a in e.args)
-        stack.pop()
-    return memo[sp.sympify(expr)]
-
-
-def _floating(M: sp.Matrix) -> sp.Matrix:
-    return M.applyfunc(lambda e: sp.expand(sp.sympify(e).evalf(FLOAT_DIGITS)))
-
-
-def compose(A, B) -> sp.Matrix:
-    """A·B of two constant transforms (home poses): exact while the entries stay small, else
-    (and from then on, once A holds floating-point numbers) in FLOAT_DIGITS-digit floating point."""
-    A, B = sp.Matrix(A), sp.Matrix(B)
-    if A.has(sp.Float):
-        return _floating(A * _floating(B))
-    P = A * B
-    memo: dict = {}
-    if all(tree_size(e, memo) <= EXACT_NODES for e in P):
-        return P
-    return _floating(P)
-
-
-def vanishes(expr) -> bool:
-    """Test that an expression (or matrix) is zero for all parameter values.
-
-    Exact for exact expressions; one that holds floating-point numbers (see :func:`compose`)
-    vanishes when every coefficient, in every monomial of its symbols, is below FLOAT_TOLERANCE.
-    """
-    entries = list(expr) if isinstance(expr, sp.MatrixBase) else [expr]
-    if all(sp.expand(e) == 0 for e in entries):
-        return True
-    if any(sp.sympify(e).has(sp.Float) for e in entries):
-        return all(_negligible(e) for e in entries)
-    try:
-        return trig_is_zero(sp.Matrix(entries))
-    except (ValueError, sp.PolynomialError):
-        return False
-
-
-def _negligible(e) -> bool:
-    e = sp.expand(sp.sympify(e).evalf(FLOAT_DIGITS))
-    for coeff in e.as_coefficients_dict().values():
-        if not coeff.is_number or abs(coeff) >= FLOAT_TOLERANCE:
-            return False
-    return True
-
-
-def home_frames(locals_: tuple[LocalForm, ...]) -> list[sp.Matrix]:
-    """Pose of every joint frame in the base frame at the home pose (H_1 … H_n)."""
-    frames, H = [], sp.eye(4)
-    for lf in locals_:
-        H = compose(H, lf.home)
-        frames.append(H)
-    return frames
-
-
-def local_from_base(axis, point, previous_point) -> LocalForm:
-    """Frame j at home: base orientation, origin at the given point on the axis."""
-    return LocalForm(Matrix(axis), Matrix(sp.Matrix(point) - sp.Matrix(previous_point)),
-                     Matrix(sp.eye(3)), Matrix([1, 0, 0, 0]))
-
-
-def dh_home(dh: DHForm) -> tuple[sp.Matrix, sp.Matrix]:
-    """Fixed part of one DH transform and its exact quaternion.
-
-    Modified: T = [Rx(α) Tx(a) Rz(θ0) Tz(d0)] · motion(q) about/along z_j.
-    Standard: T = motion(q) · [Rz(θ0) Tz(d0) Tx(a) Rx(α)] about/along z_{j−1}.
-    """
-    zq = quat.from_axis_angle((0, 0, 1), dh.theta)
-    xq = quat.from_axis_angle((1, 0, 0), dh.alpha)
-    if dh.convention == "modified":
-        return g.dh_modified(dh.alpha, dh.a, dh.theta, dh.d), quat.qmul(xq, zq)
-    return g.dh_standard(dh.theta, dh.d, dh.a, dh.alpha), quat.qmul(zq, xq)
-
-
-def axis_lines_agree(axis_a, point_a, axis_b, point_b, revolute: bool) -> bool:
-    """Same directed axis, and for a revolute joint the same line."""
-    if axis_a is axis_b and point_a is point_b:  # a form derived from the other one
-        return True
-    axis_a, axis_b = sp.Matrix(axis_a), sp.Matrix(axis_b)
-    if not vanishes(axis_a - axis_b):
-        return False
-    if not revolute:
-        return True
-    return vanishes((sp.Matrix(point_a) - sp.Matrix(point_b)).cross(axis_b))
-
-
-def substitute(obj, mapping: dict, digits: int | None = None):
-    """``obj`` (a Model or any part of it) with symbols replaced, e.g. numeric values.
-
-    With ``digits``, every constant also becomes a Float of that many digits
-    (exact irrationals such as √3 would otherwise pile up in numeric evaluation).
-    """
-    if isinstance(obj, (sp.Basic, sp.MatrixBase)):
-        out = obj.xreplace(mapping)
-        if digits is not None:
-            out = out.evalf(digits)
-        return Matrix(out) if isinstance(obj, sp.MatrixBase) else out
-    if isinstance(obj, tuple):
-        return tuple(substitute(x, mapping, digits) for x in obj)
-    if dataclasses.is_dataclass(obj):
-        return dataclasses.replace(obj, **{f.name: substitute(getattr(obj, f.name), mapping, digits)
-                                           for f in dataclasses.fields(obj)})
-    return obj
-
-
-def fold_constants(obj):
-    """``obj`` (a Model or any part of it) with every irrational constant, such as cos(3/10) or
-    √5/5, evaluated to a Float of FLOAT_DIGITS digits; rationals and symbols stay exact.
-    For chains too long for closed forms, whose recorded steps would otherwise carry
-    (and print, and sort by numeric value) the same exact constants over and over."""
-    if isinstance(obj, sp.MatrixBase):
-        return Matrix(obj.applyfunc(fold_constants))
-    if isinstance(obj, sp.Basic):
-        return obj.replace(lambda e: not e.is_Atom and e.is_number and not e.is_Rational,
-                           lambda e: e.evalf(FLOAT_DIGITS))
-    if isinstance(obj, tuple):
-        return tuple(fold_constants(x) for x in obj)
-    if dataclasses.is_dataclass(obj):
-        return dataclasses.replace(obj, **{f.name: fold_constants(getattr(obj, f.name))
-                                           for f in dataclasses.fields(obj)})
-    return obj
 
 
 def numeric(model: Model, keep=()) -> Model:

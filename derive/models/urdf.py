@@ -40,7 +40,8 @@ from derive.algebra import quaternion as quat
 from derive.algebra.expr import ExpressionError, parse_number, symbol
 from derive.models.bounds import MAX_DOF, MAX_FILE_BYTES, identifier_from, positive_semidefinite, read_model_file
 from derive.algebra.messages import listing, one_line, quoted, shown
-from derive.models.model import BaseForm, Joint, Link, LocalForm, Matrix, Model, ModelError, home_frames
+from derive.models.forms import home_frames
+from derive.models.model import BaseForm, Joint, Link, LocalForm, Matrix, Model, ModelError
 
 __all__ = ["load_urdf", "UrdfChain"]
 

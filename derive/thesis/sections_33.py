@@ -30,7 +30,7 @@ from derive.kinematics import ik
 from derive import kinematics
 from derive.models import loader
 from derive.algebra.expr import symbol
-from derive.models.model import substitute
+from derive.algebra.exact import substitute
 from derive.thesis.algebra import NotationError, evaluate
 from derive.thesis.check import (Check, Verdict, claim, compare, entry_by_id, expect, identity, printed_value,
                     verdict_of)
