@@ -19,7 +19,9 @@ from __future__ import annotations
 
 import tomllib
 from dataclasses import dataclass, field
-from functools import cache
+import functools
+from contextlib import contextmanager
+from contextvars import ContextVar
 from importlib import import_module
 from pathlib import Path
 from typing import Any, Callable, Mapping
@@ -62,7 +64,41 @@ def load_entries(path: Path = DATA) -> list[dict]:
         return tomllib.load(handle)["entry"]
 
 
-@cache
+# --- what the checks of one run share ------------------------------------------------------
+
+# The memo of the run in progress (None outside one): derivations the checks share, such as the
+# PUMA's Ke, are made once per run and dropped with it; nothing persists between runs.
+_RUN_MEMO: ContextVar[dict | None] = ContextVar("thesis_run_memo", default=None)
+
+
+@contextmanager
+def one_run():
+    """Inside the block, every :func:`per_run` derivation is made once (a block inside another shares its memo)."""
+    token = _RUN_MEMO.set({} if _RUN_MEMO.get() is None else _RUN_MEMO.get())
+    try:
+        yield
+    finally:
+        _RUN_MEMO.reset(token)
+
+
+def per_run(derivation):
+    """A derivation the checks share: made once inside :func:`one_run`, afresh outside it.
+
+    Its arguments must be hashable; its result must not be mutated by a caller.
+    """
+    @functools.wraps(derivation)
+    def shared(*args):
+        memo = _RUN_MEMO.get()
+        if memo is None:
+            return derivation(*args)
+        key = (derivation, args)
+        if key not in memo:
+            memo[key] = derivation(*args)
+        return memo[key]
+    return shared
+
+
+@per_run
 def _entries_by_id() -> dict[str, dict]:
     return {e["id"]: e for e in load_entries()}
 
@@ -217,17 +253,18 @@ def run(entries: list[dict] | None = None, checks: Mapping[str, Check] | None = 
     if unknown:
         raise KeyError(f"thesis checks registered for ids not in the transcription: {unknown}")
     out = []
-    for entry in entries:
-        progress(entry["id"])
-        try:
-            verdict = checks[entry["id"]](entry)
-        except Exception as exc:
-            raise RuntimeError(f"thesis check {entry['id']!r} failed: {type(exc).__name__}: {exc}") from exc
-        if not isinstance(verdict, Verdict):
-            raise TypeError(f"thesis check {entry['id']!r} returned {type(verdict).__name__}")
-        out.append(Result(entry, verdict))
+    with one_run():
+        for entry in entries:
+            progress(entry["id"])
+            try:
+                verdict = checks[entry["id"]](entry)
+            except Exception as exc:
+                raise RuntimeError(f"thesis check {entry['id']!r} failed: {type(exc).__name__}: {exc}") from exc
+            if not isinstance(verdict, Verdict):
+                raise TypeError(f"thesis check {entry['id']!r} returned {type(verdict).__name__}")
+            out.append(Result(entry, verdict))
     return out
 
 
-__all__ = ["Verdict", "Result", "load_entries", "registry", "printed_value", "expect", "identity",
+__all__ = ["Verdict", "Result", "one_run", "per_run", "load_entries", "registry", "printed_value", "expect", "identity",
            "claim", "text_error", "not_checkable", "verdict_of", "run", "entry_by_id", "Quat", "compare"]

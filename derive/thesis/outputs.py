@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import json
 from collections import Counter
-from functools import cache
 
 import sympy as sp
 
@@ -24,18 +23,17 @@ from derive.models.loader import load
 from derive.reports.notation import grouped, trig_abbreviations
 from derive.algebra.trig import reduce_trig
 from derive.thesis.algebra import Quat, trig_polynomial
-from derive.thesis.check import STATUSES, Result, run
+from derive.thesis.check import STATUSES, Result, one_run, per_run, run
 
 
-@cache
 def results() -> tuple[Result, ...]:
-    """The checked transcription (computed once per process)."""
+    """The checked transcription: every check run once."""
     return tuple(run())
 
 
 # --- the thesis's notation ---------------------------------------------------------------
 
-@cache
+@per_run
 def _abbreviations(section: str) -> dict:
     """3.1: C1, S1 (upper case, angles of the PUMA-like arm); 3.2-3.4: c1, s12 (planar arm)."""
     if section.startswith("3.1"):
@@ -265,5 +263,8 @@ def formulas_tex() -> str:
 
 
 def products() -> dict[str, str]:
-    return {"thesis/diff.json": diff_json(), "thesis/ERRATA.md": errata_md(),
-            "thesis/formulas.txt": formulas_txt(), "thesis/formulas.tex": formulas_tex()}
+    """generated/thesis/: the diff, the errata and the transcribed formulas, from one run of the checks."""
+    with one_run():
+        rs = results()
+        return {"thesis/diff.json": diff_json(rs), "thesis/ERRATA.md": errata_md(rs),
+                "thesis/formulas.txt": formulas_txt(), "thesis/formulas.tex": formulas_tex()}

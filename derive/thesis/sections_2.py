@@ -25,7 +25,7 @@ groups, quaternions, and the direct geometric model.
 from __future__ import annotations
 
 import re
-from functools import cache, reduce
+from functools import reduce
 
 import sympy as sp
 
@@ -35,7 +35,7 @@ from derive.models import loader
 from derive.algebra import quaternion as quatlib
 from derive.algebra.expr import symbol
 from derive.thesis.algebra import NotationError, Quat, axis_env, compare, cross, evaluate, quaternion_env, rotation, vec
-from derive.thesis.check import Check, Verdict, claim, entry_by_id, expect, identity, printed_value, verdict_of
+from derive.thesis.check import per_run, Check, Verdict, claim, entry_by_id, expect, identity, printed_value, verdict_of
 
 S = symbol
 PI = sp.pi
@@ -141,7 +141,7 @@ local = { axis = [0, 0, 1] }
 """
 
 
-@cache
+@per_run
 def wrist_matrix() -> sp.Matrix:
     """Orientation of the 3-R wrist (axes z, y, z through one point) by the engine's chain product."""
     model = loader.load_model_text(WRIST, "<thesis 2.1.1 wrist>")
@@ -554,12 +554,12 @@ def rotation_quaternion(entry: dict) -> Verdict:
 
 # --- 2.2.1 direct geometric model ---------------------------------------------------------
 
-@cache
+@per_run
 def puma():
     return loader.load("thesis_puma")
 
 
-@cache
+@per_run
 def puma_pose() -> sp.Matrix:
     """T_0n of the thesis's 6R arm by the space-frame product of exponentials e^{S1 q1} ... e^{S6 q6} M."""
     return sp.Matrix(kinematics.poe_space(puma()))

@@ -24,7 +24,6 @@ Lagrange's equation itself.
 from __future__ import annotations
 
 import re
-from functools import cache
 from types import SimpleNamespace
 
 import sympy as sp
@@ -39,8 +38,8 @@ from derive.algebra.expr import symbol
 from derive.dynamics.newton_euler import rnea
 from derive.algebra.trig import reduce_trig
 from derive.thesis.algebra import Comparison, NotationError, as_matrix, compare, evaluate, skew, vec
-from derive.thesis.check import (Check, Verdict, claim, entry_by_id, load_entries, not_checkable, printed_value, text_error,
-                    verdict_of)
+from derive.thesis.check import (Check, claim, entry_by_id, load_entries, not_checkable, per_run, printed_value,
+                                 text_error, Verdict, verdict_of)
 
 # --- shared values ---------------------------------------------------------------------
 
@@ -62,7 +61,7 @@ def _symbols(name: str, n: int = 3) -> sp.Matrix:
     return sp.Matrix([symbol(f"{name}{k}") for k in range(1, n + 1)])
 
 
-@cache
+@per_run
 def _pose() -> SimpleNamespace:
     """A general rigid motion G = (R, b): R from three angles, b free."""
     R = geo.rot_z(symbol("phi1")) * geo.rot_y(symbol("phi2")) * geo.rot_x(symbol("phi3"))
@@ -100,7 +99,7 @@ def _operator_matrix(op) -> sp.Matrix:
     return sp.Matrix.hstack(*[_vee(op(_hat(E[:, k]))) for k in range(6)])
 
 
-@cache
+@per_run
 def _Ad_from_definition() -> sp.Matrix:
     """The matrix of Ad_G from (1): h ↦ G h G⁻¹."""
     G = _pose().G
@@ -138,7 +137,7 @@ _NUMBERED = re.compile(r"^(2\.2\.1|2\.3|2\.3\.1|2\.3\.2) \((\d+)\)$")
 _RUN = ("2.2.1", "2.3", "2.3.1", "2.3.2")  # 2.2.2 has no numbered equation
 
 
-@cache
+@per_run
 def _continuous_numbering() -> dict[int, str]:
     """Equation number -> transcription id, were 2.2.1 to 2.3.2 numbered in one run.
 
@@ -211,12 +210,12 @@ link = { mass = "m3", com = ["c1", 0, 0], inertia = { izz = "Ic" } }
 """
 
 
-@cache
+@per_run
 def _chain():
     return loader.load_model_text(_SPATIAL_CHAIN, "sections_23:spatial3")
 
 
-@cache
+@per_run
 def _planar():
     return loader.load("thesis_planar2")
 
@@ -230,7 +229,7 @@ def _ddt(value, model):
     return out
 
 
-@cache
+@per_run
 def _chain_kinematics() -> SimpleNamespace:
     """Per link of the spatial chain, from the forward kinematics only (no recursion).
 
@@ -258,7 +257,7 @@ def _chain_kinematics() -> SimpleNamespace:
                                                               for j in model.joints])
 
 
-@cache
+@per_run
 def _chain_recursion() -> SimpleNamespace:
     """The engine's Newton–Euler recursion on the spatial chain, with gravity."""
     model = _chain()
@@ -275,7 +274,7 @@ def _lagrange_torques(model, T, U) -> sp.Matrix:
                             for q, qd in zip(model.q, model.qd)]))
 
 
-@cache
+@per_run
 def _chain_lagrange_tau() -> sp.Matrix:
     """Lagrange's torques of the spatial chain, from its energies (kinematics only, no recursion)."""
     model, kin = _chain(), _chain_kinematics()
@@ -286,7 +285,7 @@ def _chain_lagrange_tau() -> sp.Matrix:
     return _lagrange_torques(model, _tidy(T), _tidy(U))
 
 
-@cache
+@per_run
 def _planar_dynamics() -> SimpleNamespace:
     """The planar arm of 3.2: energies (Lagrange) and M, C, G, τ (Newton–Euler)."""
     model = _planar()
@@ -298,14 +297,14 @@ def _planar_dynamics() -> SimpleNamespace:
                            tau=_tidy(rnea(model, motors=False).tau), lagrange_tau=_tidy(lag.tau))
 
 
-@cache
+@per_run
 def _euler_lagrange() -> sp.Matrix:
     """Lagrange's equation for L = T − U of the planar arm (energies from derive.dynamics.lagrange)."""
     d = _planar_dynamics()
     return _lagrange_torques(d.model, d.T_kin, d.U)
 
 
-@cache
+@per_run
 def _lagrange_christoffel():
     """Γ_ijk = ½ ∂²h_k/∂q̇_i∂q̇_j, h the velocity terms of Lagrange's equation (at q̈ = 0, U = 0)."""
     d = _planar_dynamics()

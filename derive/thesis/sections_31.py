@@ -10,7 +10,6 @@ that table 3.2's frames put there, and the other way round.
 
 from __future__ import annotations
 
-from functools import cache
 
 import sympy as sp
 
@@ -19,22 +18,22 @@ from derive import kinematics as kin
 from derive.algebra.expr import symbol
 from derive.models.loader import load
 from derive.thesis.algebra import NotationError, axis_env, compare, evaluate
-from derive.thesis.check import Verdict, claim, entry_by_id, expect, identity, not_checkable, printed_value, verdict_of
+from derive.thesis.check import per_run, Verdict, claim, entry_by_id, expect, identity, not_checkable, printed_value, verdict_of
 
 EXAMPLE = (sp.pi / 2, sp.pi / 2, 0, -sp.pi / 2, sp.pi / 2, sp.pi / 2)
 
 
-@cache
+@per_run
 def model():
     return load("thesis_puma")
 
 
-@cache
+@per_run
 def Ke() -> sp.Matrix:
     return kin.Ke(model())
 
 
-@cache
+@per_run
 def Kl() -> sp.Matrix:
     return kin.Kl(model())
 
@@ -43,7 +42,7 @@ def at_example(M: sp.Matrix) -> sp.Matrix:
     return M.subs(dict(zip(model().q, EXAMPLE)))
 
 
-@cache
+@per_run
 def env() -> dict:
     """Axes i, j, k; C1..C6 and S1..S6 (3.1.2: Ci = cos(theta_i)); frame axes i1..k6 of table 3.2."""
     out = axis_env()
@@ -67,7 +66,7 @@ FUNCTIONS = {"K": (K, 6)}
 
 # --- tables 3.1 and 3.2 against each other -----------------------------------------
 
-@cache
+@per_run
 def home_lines() -> list[tuple[sp.Matrix, sp.Matrix]]:
     """(axis, origin) of every joint frame at q = 0, from table 3.2's local frames."""
     zero = dict.fromkeys(model().q, 0)
@@ -116,7 +115,7 @@ def table_32_row(n: int):
 
 # --- 3.1.1: the named distances between joint frame axes -------------------------------
 
-@cache
+@per_run
 def home_frames() -> list[sp.Matrix]:
     zero = dict.fromkeys(model().q, 0)
     return [T.subs(zero) for T in kin.frames(model())]
@@ -304,7 +303,7 @@ def ke_is_product(entry: dict) -> Verdict:
 
 XYZ = [symbol("x"), symbol("y"), symbol("z")]
 
-@cache
+@per_run
 def tip() -> sp.Matrix:
     """The point (x, y, z) of R6 in R0 by a third method: the space-frame product of exponentials."""
     return kin.poe_space(model()) * sp.Matrix([*XYZ, 1])

@@ -13,7 +13,6 @@ vector and triple product of the example is compared with its step.
 
 from __future__ import annotations
 
-from functools import cache
 
 import sympy as sp
 
@@ -25,7 +24,7 @@ from derive.algebra.expr import symbol
 from derive.algebra.trig import trig_is_zero
 from derive.thesis import algebra
 from derive.thesis.algebra import NotationError, Quat
-from derive.thesis.check import Check, Verdict, claim, expect, printed_value
+from derive.thesis.check import per_run, Check, Verdict, claim, expect, printed_value
 
 D3, L2, D4 = (symbol(n) for n in ("D3", "L2", "D4"))
 X, Y, Z = (symbol(n) for n in ("x", "y", "z"))
@@ -40,7 +39,7 @@ def _pure(v) -> sp.Matrix:
     return quatlib.pure(list(v))
 
 
-@cache
+@per_run
 def _model():
     return loader.load("thesis_puma")
 
@@ -50,14 +49,14 @@ def _at_example(M) -> sp.Matrix:
     return sp.Matrix(M).subs(values).applyfunc(sp.expand)
 
 
-@cache
+@per_run
 def _tool_point_in_R6() -> sp.Matrix:
     """The point p = (0, 0, L2 + D4) of R1 (3.1.2 example), in R6 at home."""
     p = sp.Matrix([0, 0, L2 + D4, 1])
     return (algebra.inverse(kin.home_pose(_model())) * p)[:3, 0].applyfunc(sp.expand)
 
 
-@cache
+@per_run
 def _steps() -> dict[int, kin.KqStep]:
     """The engine's steps of the worked example, by joint number, at the example angles."""
     out = {}
@@ -67,7 +66,7 @@ def _steps() -> dict[int, kin.KqStep]:
     return out
 
 
-@cache
+@per_run
 def _example_position() -> sp.Matrix:
     """The tool point in R0 at the example angles, by Kq; Ke (3.1.2) and Kl (3.1.3) agree."""
     model = _model()

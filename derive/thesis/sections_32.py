@@ -27,7 +27,6 @@ sin(θ1 + θ2), ...
 
 from __future__ import annotations
 
-from functools import cache
 
 import sympy as sp
 
@@ -40,22 +39,22 @@ from derive.algebra.expr import symbol
 from derive.dynamics.newton_euler import Chain, rnea
 from derive.algebra.trig import reduce_trig, trig_equal
 from derive.thesis.algebra import FUNCTIONS, NotationError, compare, evaluate, skew
-from derive.thesis.check import Verdict, claim, entry_by_id, expect, printed_value, verdict_of
+from derive.thesis.check import per_run, Verdict, claim, entry_by_id, expect, printed_value, verdict_of
 
 
 # --- the arm and its Newton–Euler recursion ------------------------------------------
 
-@cache
+@per_run
 def _model():
     return loader.load("thesis_planar2")
 
 
-@cache
+@per_run
 def _ne():
     return rnea(_model())
 
 
-@cache
+@per_run
 def _lagrangian():
     return lag.lagrange(_model())
 
@@ -70,7 +69,7 @@ def _V0dot() -> sp.Matrix:
     return spatial.twist((0, 0, 0), -sp.Matrix(_model().gravity))
 
 
-@cache
+@per_run
 def _env() -> dict:
     """The thesis's names for this arm: c1, s12, θ̇ = ω, θ̈ = ε, and the recursion's values."""
     m, ne = _model(), _ne()
@@ -162,7 +161,7 @@ def _is_exponential(E: sp.Matrix, X: sp.Matrix, q) -> bool:
 
 # --- a general joint screw: S = (w, v), w a unit axis -----------------------------------
 
-@cache
+@per_run
 def _screw():
     """A general unit axis w (spherical angles), a general v and the joint variable q."""
     al, be = symbol("alpha_S"), symbol("beta_S")
@@ -176,7 +175,7 @@ def _screw_env() -> dict:
     return {"omega_S": w, "v_S": v, "q": q, "I": sp.eye(3)}
 
 
-@cache
+@per_run
 def _screw_exponentials() -> tuple[sp.Matrix, sp.Matrix]:
     """The engine's e^{Sq} and exp([w]q) for the general screw, proved to be the exponentials."""
     w, v, q = _screw()
@@ -500,7 +499,7 @@ def _spin(i: int) -> sp.Expr:
     return sp.expand((_rates(R) * R.T)[1, 0])
 
 
-@cache
+@per_run
 def _kinetic(i: int) -> sp.Expr:
     """Kinetic energy of link i, V_i^T J_i V_i / 2 with the twist of derive.dynamics.newton_euler."""
     V = _ne().V[i - 1]

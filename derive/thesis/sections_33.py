@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import math
 import re
-from functools import cache
 from typing import Callable
 
 import mpmath
@@ -32,7 +31,7 @@ from derive.models import loader
 from derive.algebra.expr import symbol
 from derive.algebra.exact import substitute
 from derive.thesis.algebra import NotationError, evaluate
-from derive.thesis.check import (Check, Verdict, claim, compare, entry_by_id, expect, identity, printed_value,
+from derive.thesis.check import (per_run, Check, Verdict, claim, compare, entry_by_id, expect, identity, printed_value,
                     verdict_of)
 
 l1, l2, x, y, k, pm, t = (symbol(n) for n in ("l1", "l2", "x", "y", "k", "pm", "t"))
@@ -78,20 +77,20 @@ def _line() -> sp.Matrix:
 
 # --- the arm ---------------------------------------------------------------------------
 
-@cache
+@per_run
 def _arm():
     """thesis_planar2 with its link lengths L1, L2 renamed l1, l2 (the thesis's 3.3 a) names)."""
     model = loader.load("thesis_planar2")
     return substitute(model, {symbol("L1"): l1, symbol("L2"): l2})
 
 
-@cache
+@per_run
 def _position() -> sp.Matrix:
     """(X, Y): the tool point of the forward model."""
     return kinematics.fk(_arm())[:2, 3]
 
 
-@cache
+@per_run
 def _jacobian() -> sp.Matrix:
     """The linear (vx, vy) rows of the engine's geometric Jacobian."""
     return kinematics.jacobian(_arm())[3:5, :]
@@ -126,7 +125,7 @@ def _motion_identity(note: str) -> Check:
     return check
 
 
-@cache
+@per_run
 def _motion_env() -> dict:
     """J and the true time derivatives of X and J along a joint motion theta(t)."""
     return {"J": _jacobian(), "qdot": sp.Matrix(_arm().qd), "qddot": sp.Matrix(_arm().qdd),
@@ -136,7 +135,7 @@ def _motion_env() -> dict:
 
 # --- inverse kinematics ------------------------------------------------------------------
 
-@cache
+@per_run
 def _k_radicand() -> sp.Expr:
     """k^2 = (2 l1 l2 sin theta2)^2 from the law of cosines, via the engine's reach condition."""
     _, reach = ik.planar_ik(_arm(), x, y, "elbow_down")
@@ -165,20 +164,20 @@ def _numeric(args, expr):
     return sp.lambdify(args, expr, modules="mpmath")
 
 
-@cache
+@per_run
 def _tool():
     """(l1, l2, theta1, theta2) -> the tool point of the forward model."""
     return _numeric((l1, l2, *_arm().q), list(_position()))
 
 
-@cache
+@per_run
 def _engine_angles(branch: str):
     """(l1, l2, x, y) -> derive.kinematics.ik.planar_ik's (theta1, theta2) on the branch."""
     theta, _ = ik.planar_ik(_arm(), x, y, branch)
     return _numeric((l1, l2, x, y), list(theta))
 
 
-@cache
+@per_run
 def _ik_samples() -> tuple:
     """(branch, values of (l1, l2, x, y, k, pm), the joint angles that reach x y) over the samples.
 
@@ -270,7 +269,7 @@ def _ik_witness(printed, index: int) -> str:
     return f"At P1 = ({float(px):g}, {float(py):g}) with l1 = l2 = 1 m: " + "; ".join(parts) + "."
 
 
-@cache
+@per_run
 def _reached(point: tuple) -> bool:
     """fk(ik(P)) = P exactly for both branches, on the arm with l1 = l2 = 1 m."""
     arm = substitute(_arm(), {l1: 1, l2: 1})
