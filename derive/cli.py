@@ -52,6 +52,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True, parser_class=_Parser)
     sub.add_parser("models", help="list the shipped models")
+    sub.add_parser("quantities", help="list the quantities derive can emit: arguments, outputs and their shapes")
     show = sub.add_parser("show", help="summarise a model (shipped id or path to a .toml file)")
     show.add_argument("model")
     fk = sub.add_parser("fk", help="print forward kinematics: Ke, Kl, Kq (thesis 3.1), fk, DH, POE")
@@ -330,6 +331,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "models":
             return cmd_models()
+        if args.command == "quantities":
+            print(catalog.markdown_table(), end="")
+            return 0
         if args.command == "show":
             return cmd_show(args.model)
         if args.command == "fk":

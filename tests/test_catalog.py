@@ -100,3 +100,9 @@ def test_a_workspace_finds_the_base_parameters_once():
     first = ws.base_parameters
     fns = catalog.functions_of(ws, ("base_regressor",))
     assert ws.base_parameters is first and fns[0].outputs[0].shape == (2, first.count)
+
+
+def test_derive_quantities_prints_the_registry():
+    done = subprocess.run([sys.executable, "-m", "derive", "quantities"], cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0 and done.stdout == catalog.markdown_table()
+    assert all(f"| `{q.name}` |" in done.stdout for q in catalog.QUANTITIES)
