@@ -140,6 +140,7 @@ def _print_structured(name: str, build, model: Model, notation: str, subs) -> No
 
 
 def cmd_models() -> int:
+    """derive models: the shipped models, one line each."""
     for model_id, path in available_models().items():
         m = load(path)
         print(f"{model_id:20s} {m.dof} DOF  {m.title}")
@@ -147,6 +148,7 @@ def cmd_models() -> int:
 
 
 def cmd_show(ref: str) -> int:
+    """derive show MODEL: joints, forms, links and motors of a model."""
     m = robot_model(ref)
     # names, title and paths are the file's text: escaped (a URDF name may hold a newline or ESC)
     print(f"{m.id}: {one_line(m.title)}\n  source: {one_line(m.source)}\n  file: {clipped(m.path, 300)}")
@@ -162,6 +164,7 @@ def cmd_show(ref: str) -> int:
 
 
 def cmd_fk(args) -> int:
+    """derive fk MODEL: the pose by Ke, Kl, Kq, fk, DH or POE, optionally at given values."""
     m = robot_model(args.model)
     subs = _substitutions(m, args.at)
     methods = METHODS if args.method == "all" else (args.method,)
@@ -205,6 +208,7 @@ def cmd_fk(args) -> int:
 
 
 def cmd_dynamics(args) -> int:
+    """derive dynamics MODEL: a dynamics quantity of the registry, printed in closed form."""
     from derive import dynamics as dyn
     from derive.reports.notation import grouped, thesis_dynamics_text
 
@@ -236,6 +240,7 @@ def cmd_dynamics(args) -> int:
 
 
 def cmd_generate(out: Path) -> int:
+    """derive generate: every generated file, written atomically (make derive)."""
     from derive.generate import generate
 
     files = generate(out, progress=lambda msg: print(f"derive: {msg}", file=sys.stderr))
@@ -267,6 +272,7 @@ def robot_model(ref: str, base: str | None = None, tip: str | None = None, model
 
 
 def cmd_emit(args) -> int:
+    """derive emit ROBOT: the registry's quantities as C, Octave and CasADi, with the manifest."""
     from derive.codegen.emit import emit_all
 
     wanted = [q.strip() for q in args.quantities.split(",") if q.strip()]
@@ -297,6 +303,7 @@ def cmd_emit(args) -> int:
 
 
 def cmd_base_parameters(args) -> int:
+    """derive base-parameters ROBOT: the base parameters report."""
     from derive.reports.base_parameters import markdown
 
     print(markdown(numeric(robot_model(args.robot, args.base, args.tip))), end="")
@@ -325,6 +332,7 @@ def cmd_thesis_diff(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command line; returns the exit status (0, 1 for a failing thesis check, 2 for bad input)."""
     args = _parser().parse_args(argv)
     warnings.simplefilter("default")
     warnings.formatwarning = lambda msg, *a, **k: f"warning: {one_line(str(msg))}\n"

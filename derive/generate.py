@@ -58,6 +58,8 @@ def products(progress: Callable[[str], None] = lambda _: None) -> dict[str, str 
 
 
 def generate(out: Path, progress: Callable[[str], None] = lambda _: None) -> dict[str, str | bytes]:
+    """Derive every product and write them to ``out`` atomically (see :func:`derive.codegen.output.write_tree`);
+    returns the files written (relative path → text or bytes)."""
     check_target(out)  # refuse a folder we may not replace before the long derivation, not after
     files = products(progress)
     write_tree(files, out)

@@ -46,14 +46,17 @@ def rot(axis, angle) -> sp.Matrix:
 
 
 def rot_x(angle) -> sp.Matrix:
+    """R_x(angle), 3 × 3: rotation about x by ``angle`` (rad)."""
     return rot((1, 0, 0), angle)
 
 
 def rot_y(angle) -> sp.Matrix:
+    """R_y(angle), 3 × 3: rotation about y by ``angle`` (rad)."""
     return rot((0, 1, 0), angle)
 
 
 def rot_z(angle) -> sp.Matrix:
+    """R_z(angle), 3 × 3: rotation about z by ``angle`` (rad)."""
     return rot((0, 0, 1), angle)
 
 
@@ -73,14 +76,17 @@ def homogeneous(R=None, t=None) -> sp.Matrix:
 
 
 def translation(t) -> sp.Matrix:
+    """[I, t; 0 1], 4 × 4: the pure translation by the 3-vector ``t``."""
     return homogeneous(None, t)
 
 
 def rotation_part(T) -> sp.Matrix:
+    """R of a homogeneous transform T = [R, t; 0 1]."""
     return sp.Matrix(T)[:3, :3]
 
 
 def translation_part(T) -> sp.Matrix:
+    """t (3 × 1) of a homogeneous transform T = [R, t; 0 1]."""
     return sp.Matrix(T)[:3, 3]
 
 

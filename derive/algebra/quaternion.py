@@ -50,6 +50,7 @@ _quat = partial(_column, n=4)
 
 
 def quat(q0, qx, qy, qz) -> sp.Matrix:
+    """The quaternion q0 + qx i + qy j + qz k as a 4 × 1 column [q0, qx, qy, qz] (scalar first)."""
     return sp.Matrix([q0, qx, qy, qz])
 
 
@@ -59,10 +60,12 @@ def pure(v) -> sp.Matrix:
 
 
 def scalar(q) -> sp.Expr:
+    """The scalar part q0 of a quaternion."""
     return _quat(q)[0]
 
 
 def vector(q) -> sp.Matrix:
+    """The vector part (qx, qy, qz) of a quaternion, 3 × 1."""
     return _quat(q)[1:, 0]
 
 
@@ -112,10 +115,12 @@ def dot(r, q) -> sp.Expr:
 
 
 def norm2(q) -> sp.Expr:
+    """|q|² = q0² + qx² + qy² + qz²."""
     return dot(q, q)
 
 
 def norm(q) -> sp.Expr:
+    """|q|, the Euclidean norm of the four components."""
     return sp.sqrt(norm2(q))
 
 

@@ -108,6 +108,7 @@ def _used(low: Lowered) -> set:
 
 
 def emit_c(low: Lowered, header_name: str, names: CodeNames | None = None) -> tuple[str, str]:
+    """The C99 header and source of one lowered function (see docs/generated-code.md)."""
     fn = low.function
     names = names or code_names(low)
     show = _Printing(CPrinter, low, names, lambda a, k: f"{a}[{k}]", lambda n, text: f"const double {n} = {text};")
@@ -124,6 +125,7 @@ def emit_c(low: Lowered, header_name: str, names: CodeNames | None = None) -> tu
 
 
 def emit_octave(low: Lowered, names: CodeNames | None = None) -> str:
+    """The Octave/MATLAB function file of one lowered function."""
     fn = low.function
     names = names or code_names(low)
     show = _Printing(OctavePrinter, low, names, lambda a, k: f"{a}({k + 1})", lambda n, text: f"{n} = {text};")
@@ -137,6 +139,7 @@ def emit_octave(low: Lowered, names: CodeNames | None = None) -> str:
 
 
 def emit_casadi(low: Lowered, names: CodeNames | None = None) -> str:
+    """The Python module that builds one lowered function as a casadi.Function."""
     fn = low.function
     names = names or code_names(low)
     show = _Printing(CasadiPrinter, low, names, lambda a, k: f"{a}[{k}]", lambda n, text: f"{n} = {text}")

@@ -64,6 +64,7 @@ def _within(path: Path, folder: Path) -> bool:
 
 
 def package_folder() -> Path:
+    """The folder of the installed derive package (never written to)."""
     return Path(__file__).resolve().parent.parent  # derive/, above codegen/
 
 

@@ -24,6 +24,9 @@ TRIG = (sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.atan2)
 
 @dataclass(frozen=True)
 class Lowered:
+    """A Function ready to print: its temporaries (CSE and factoring) in order, the simplified outputs and
+    checks, and the operation counts of the straight-line code."""
+
     function: Function
     temporaries: tuple[tuple[sp.Symbol, sp.Expr], ...]
     outputs: tuple[sp.Matrix, ...]  # same shapes as function.outputs
@@ -168,6 +171,7 @@ def _needed_in_order(defs: dict, roots) -> list:
 
 
 def count_ops(exprs) -> dict[str, int]:
+    """Operation counts (mul, add, div, trig, sqrt, other) of ``exprs`` as printed straight-line code."""
     counts = dict(mul=0, add=0, div=0, trig=0, sqrt=0, other=0)
     for e in exprs:
         _count(sp.sympify(e), counts)

@@ -25,9 +25,11 @@ def template_folder() -> Path:
 
 @cache
 def environment() -> jinja2.Environment:
+    """The Jinja environment of the layouts (strict: an undefined name is an error); made once, it holds no result."""
     return jinja2.Environment(loader=jinja2.FileSystemLoader(template_folder()), undefined=jinja2.StrictUndefined,
                               keep_trailing_newline=True, trim_blocks=False, autoescape=False)
 
 
 def render(name: str, **context) -> str:
+    """The layout ``name`` (a path under templates/) filled with ``context``."""
     return environment().get_template(name).render(**context)

@@ -76,6 +76,7 @@ def load_model(path: str | Path) -> Model:
 
 
 def load_model_text(text: str, path: str = "<string>") -> Model:
+    """A model from TOML text; ``path`` names it in error messages."""
     if len(text.encode("utf-8", "surrogatepass")) > MAX_TOML_BYTES:
         raise ModelError(path, "", f"text is over the {MAX_TOML_BYTES}-byte limit")
     try:
@@ -420,6 +421,7 @@ class _Reader:
 
 
 def form_on_all(raw: list[dict], form: str) -> bool:
+    """True if every joint of the file's ``joints`` array is written in ``form``."""
     return all(form in r for r in raw)
 
 

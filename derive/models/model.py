@@ -70,6 +70,8 @@ class BaseForm:
 
 @dataclass(frozen=True)
 class DHForm:
+    """A joint in Denavit–Hartenberg form (thesis 2.1.2 (6)): a, α, d, θ of its row, standard or modified."""
+
     convention: str  # "standard" or "modified"
     a: sp.Expr
     alpha: sp.Expr
@@ -117,6 +119,8 @@ class Link:
 
 @dataclass(frozen=True)
 class Joint:
+    """One joint of the chain: its variables q, q̇, q̈, every form it was given in, its link and its motor."""
+
     name: str
     type: str
     q: sp.Symbol
@@ -136,6 +140,9 @@ class Joint:
 
 @dataclass(frozen=True)
 class Model:
+    """A serial chain, frozen: joints in order from the base, the symbolic parameters and their named
+    values, gravity in the base frame (m/s²) and the tool frame in the last joint frame."""
+
     id: str
     title: str
     source: str

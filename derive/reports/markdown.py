@@ -18,6 +18,7 @@ def _vector_text(v) -> str:
 
 
 def kinematics_report(model: Model, repo_root: Path) -> str:
+    """generated/<model>/kinematics.md: the model's joints, home pose and fk in the thesis's notation."""
     joints = [dict(index=n, name=j.name, type=j.type, q=j.q.name, given=", ".join(j.given),
                    local_axis=_vector_text(j.local.axis), local_xyz=_vector_text(j.local.xyz),
                    base_axis=_vector_text(j.base.axis), base_point=_vector_text(j.base.point))

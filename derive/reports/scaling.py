@@ -62,10 +62,12 @@ def chain_text(n: int, seed: int = SEED) -> str:
 
 
 def chain(n: int, seed: int = SEED) -> Model:
+    """The first ``n`` joints of the seeded random chain, as a loaded model."""
     return load_model_text(chain_text(n, seed), f"<random chain n={n}>")
 
 
 def counts(model: Model, functions_of: FunctionsOf) -> dict[str, int | str]:
+    """One row of scaling.csv: the operation counts of the emitted τ, M and g of ``model``."""
     row: dict[str, int | str] = {"n": model.dof,
                                  "joints": "".join("R" if j.revolute else "P" for j in model.joints)}
     for fn in functions_of(model, QUANTITIES):
@@ -76,10 +78,12 @@ def counts(model: Model, functions_of: FunctionsOf) -> dict[str, int | str]:
 
 
 def rows(functions_of: FunctionsOf) -> list[dict]:
+    """Every row of scaling.csv, n = 2 … 12."""
     return [counts(chain(n), functions_of) for n in DOFS]
 
 
 def csv_text(table: list[dict]) -> str:
+    """scaling.csv: one line per chain, columns ``COLUMNS``."""
     out = [",".join(COLUMNS)]
     out += [",".join(str(r[c]) for c in COLUMNS) for r in table]
     return "\n".join(out) + "\n"
@@ -110,5 +114,6 @@ def plot_png(csv: str) -> bytes:
 
 
 def products(functions_of: FunctionsOf) -> dict[str, str | bytes]:
+    """generated/scaling.csv and generated/scaling.png."""
     csv = csv_text(rows(functions_of))
     return {"scaling.csv": csv, "scaling.png": plot_png(csv)}

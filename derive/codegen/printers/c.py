@@ -18,6 +18,8 @@ from derive.codegen.printers.base import NamedPrinter, double_value
 
 
 class CPrinter(NamedPrinter, C99CodePrinter):
+    """C99 code of one expression: the function's local names for symbols, exact doubles for numbers."""
+
     target = "C"
 
     def __init__(self, symbol_map: dict[sp.Symbol, str] | None = None):

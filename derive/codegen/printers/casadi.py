@@ -19,6 +19,8 @@ _CASADI_FUNCTIONS = {name: f"casadi.{name}" for name in
 
 
 class CasadiPrinter(NamedPrinter, PythonCodePrinter):
+    """CasADi (Python) code of one expression over SX symbols: the function's local names for symbols."""
+
     target = "CasADi"
     _kf = {**PythonCodePrinter._kf, **_CASADI_FUNCTIONS, "Abs": "casadi.fabs"}
 

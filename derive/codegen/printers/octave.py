@@ -13,6 +13,8 @@ from derive.codegen.printers.base import NamedPrinter, double_value
 
 
 class OctavePrinter(NamedPrinter, OctaveCodePrinter):
+    """Octave/MATLAB code of one expression: the function's local names for symbols, exact doubles."""
+
     target = "Octave"
 
     def __init__(self, symbol_map: dict[sp.Symbol, str] | None = None):
