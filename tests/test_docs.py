@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ast
 import contextlib
+import importlib
 import io
 import re
 import shlex
@@ -177,6 +178,41 @@ def test_every_derive_command_line_parses(path):
             assert option in text, f"{path.name}: `derive {shlex.join(argv)}`: no option {option}"
         for file in (a for a in argv if a.endswith((".toml", ".urdf"))):
             assert (ROOT / file).is_file(), f"{path.name}: `derive {shlex.join(argv)}`: no file {file}"
+
+
+# a repository path at the start of a word of a code span (placeholders such as <model> or * are skipped)
+CITED_PATH = re.compile(r"(?:\.venv/bin/)?((?:derive|tests|bench|examples|templates|docs|generated|\.ci)/[\w./-]*)$")
+
+
+def resolves(dotted: str) -> bool:
+    """Whether ``derive.a.b`` names a module, or an attribute of one."""
+    parts = dotted.split(".")
+    for k in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:k]))
+        except ImportError:
+            continue
+        try:
+            for name in parts[k:]:
+                obj = getattr(obj, name)
+        except AttributeError:
+            return False
+        return True
+    return False
+
+
+@pytest.mark.parametrize("path", DOCUMENTS, ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_path_and_module_name_cited_exists(path):
+    missing = []
+    for span in INLINE_CODE.findall(prose(path)):
+        for word in span.split():
+            cited = CITED_PATH.match(word.strip(",;:()"))
+            if cited and not re.search(r"[<*{]", word) and not (ROOT / cited.group(1)).exists():
+                missing.append(cited.group(1))
+        dotted = re.match(r"derive(?:\.\w+)+", span)
+        if dotted and not resolves(dotted.group()):
+            missing.append(dotted.group())
+    assert not missing, f"{path.name} cites what does not exist: {missing}"
 
 
 def test_every_toml_example_loads():
