@@ -13,11 +13,13 @@ thesis diff) is reached through the command line: ``derive --help``.
 
 from derive.algebra.program import Program
 from derive.dynamics.base_parameters import BaseParameters, base_parameters, base_regressor
+from derive.dynamics.coriolis import coriolis_matrix
 from derive.dynamics.derivatives import dtau_dq, dtau_dqd, tau_derivatives
+from derive.dynamics.forward_dynamics import forward_dynamics
 from derive.dynamics.lagrange import Lagrangian, lagrange
-from derive.dynamics.newton_euler import rnea
+from derive.dynamics.mass_matrix import mass_matrix
+from derive.dynamics.newton_euler import forces, gravity_vector, rnea, tau
 from derive.dynamics.regressor import regressor
-from derive.dynamics.terms import coriolis_matrix, forces, forward_dynamics, gravity_vector, mass_matrix, tau
 from derive.kinematics.derivatives import jacobian_dot
 from derive.kinematics.forward import Ke, Kl, Kq, dh_fk, fk, frames, jacobian, poe_space
 from derive.kinematics.ik import planar_ik, planar_ik_motion

@@ -20,7 +20,8 @@ from derive.algebra.geometry import homogeneous, inverse_transform, rot
 from derive.models.loader import load, load_model_text
 from derive.models.model import Link, joint_frame_link, numeric
 from derive.codegen.passes import _Factoring, count_ops
-from derive.dynamics.newton_euler import Chain, _body_wrench, newton_euler, newton_euler_classical, velocity_matrix
+from derive.dynamics.chain import Chain
+from derive.dynamics.newton_euler import CLASSICAL, body_wrench, newton_euler, velocity_matrix
 from derive.algebra.spatial import Ad, ad_star, link_inertia, twist_to_child, wrench_to_parent
 from derive.algebra.trig import trig_equal
 
@@ -44,7 +45,7 @@ def test_body_wrench_is_the_spatial_one_for_a_generic_body():
     V = sp.Matrix.vstack(w, v)
     Vdot = sp.Matrix.vstack(wd, a - w.cross(v))
     spatial = J * Vdot - ad_star(V) * (J * V)
-    assert sp.expand(_body_wrench(J, w, wd, a) - spatial) == sp.zeros(6, 1)
+    assert sp.expand(body_wrench(J, w, wd, a) - spatial) == sp.zeros(6, 1)
 
 
 def test_velocity_matrix_moves_accelerations():
@@ -71,7 +72,7 @@ def test_classical_recursion_is_algorithm_232_symbolically(model_id):
     model = load(model_id)
     chain = Chain.of(model)
     f_ext = sp.symbols("fe0:6", real=True)
-    lie, classical = newton_euler(chain, f_ext=f_ext), newton_euler_classical(chain, f_ext=f_ext)
+    lie, classical = newton_euler(chain, f_ext=f_ext), newton_euler(chain, f_ext=f_ext, arrangement=CLASSICAL)
     assert trig_equal(classical.tau, lie.tau)
     for a, b in zip(classical.F, lie.F):
         assert trig_equal(a, b)
@@ -104,7 +105,7 @@ def test_classical_recursion_is_algorithm_232_for_a_prismatic_chain_with_motors(
     model = load_model_text(RPR, "<rpr>")
     chain = Chain.of(model)
     f_ext = sp.symbols("fe0:6", real=True)
-    lie, classical = newton_euler(chain, f_ext=f_ext), newton_euler_classical(chain, f_ext=f_ext)
+    lie, classical = newton_euler(chain, f_ext=f_ext), newton_euler(chain, f_ext=f_ext, arrangement=CLASSICAL)
     assert trig_equal(classical.tau, lie.tau)
 
 
@@ -114,7 +115,7 @@ def test_classical_recursion_is_algorithm_232_at_random_states(model_id):
     model = numeric(load(model_id))
     chain = Chain.of(model)
     f_ext = sp.symbols("fe0:6", real=True)
-    lie, classical = newton_euler(chain, f_ext=f_ext), newton_euler_classical(chain, f_ext=f_ext)
+    lie, classical = newton_euler(chain, f_ext=f_ext), newton_euler(chain, f_ext=f_ext, arrangement=CLASSICAL)
     args = list(model.q) + list(model.qd) + list(model.qdd) + list(f_ext)
     diff = sp.lambdify(args, list(lie.tau - classical.tau))
     scale = sp.lambdify(args, list(lie.tau))

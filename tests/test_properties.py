@@ -26,10 +26,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from derive import kinematics as kin
-from derive.dynamics.terms import mass_matrix
+from derive.dynamics import mass_matrix
 from derive.models.loader import load_model_text
 from derive.models.model import substitute
-from derive.dynamics.newton_euler import Chain, newton_euler, newton_euler_classical
+from derive.dynamics.chain import Chain
+from derive.dynamics.newton_euler import CLASSICAL, newton_euler
 from test_dynamics_reference import crba_np, fk_np, num_chain, rnea_np
 
 AXES = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (0, 0, -1), ("3/5", "4/5", 0), (0, "3/5", "-4/5"),
@@ -175,7 +176,7 @@ def test_dynamics_properties(joints, seed):
     model = floated(model, {})
     chain = Chain.of(model, [sp.Float(v, 17) for v in q])
     F = lambda xs: [sp.Float(v, 17) for v in xs]  # noqa: E731
-    tau = _f(newton_euler_classical(chain, F(qd), F(qdd)).tau).ravel()
+    tau = _f(newton_euler(chain, F(qd), F(qdd), arrangement=CLASSICAL).tau).ravel()
     want = rnea_np(ch, q, qd, qdd)
     assert _rel(tau, want) < 1e-11
     assert _rel(_f(newton_euler(chain, F(qd), F(qdd)).tau).ravel(), want) < 1e-11

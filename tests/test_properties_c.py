@@ -15,7 +15,7 @@ import sympy as sp
 from hypothesis import HealthCheck, given, settings
 
 from derive.catalog import dynamics_functions
-from derive.dynamics.terms import coriolis_matrix, mass_matrix
+from derive.dynamics import coriolis_matrix, mass_matrix
 from derive.codegen.emit import emit_c
 from derive.models.loader import load_model_text
 from derive.codegen.passes import lower

@@ -14,34 +14,36 @@ from __future__ import annotations
 
 import sympy as sp
 
-from derive.models.model import Model
 from derive.algebra.differentiation import program_jacobian
 from derive.algebra.program import Program
-from derive.dynamics.newton_euler import Chain, newton_euler_classical
+from derive.dynamics.chain import Chain
+from derive.dynamics.newton_euler import tau
+from derive.models.model import Model
 
 
-def _tau(model: Model, motors: bool, program: Program | None) -> tuple[Program, sp.Matrix]:
-    program = Program() if program is None else program
-    return program, newton_euler_classical(Chain.of(model, motors=motors), program=program).tau
-
-
-def _tau_jacobians(model: Model, motors: bool, program: Program | None, *variables) -> tuple[sp.Matrix, ...]:
-    """∂τ/∂v for each group v; with a ``program``, in its named values; without, in closed form."""
-    work, tau = _tau(model, motors, program)
-    out = tuple(program_jacobian(work, tau, v) for v in variables)
+def tau_jacobians(model: Model, motors: bool, program: Program | None, *variables,
+                  chain: Chain | None = None) -> tuple[sp.Matrix, ...]:
+    """∂τ/∂v (n × len(v)) for each group v of symbols; with a ``program``, in its named values (the
+    recursion and its derivative are recorded there); without, in closed form."""
+    work = Program() if program is None else program
+    torques = tau(model, motors, work, chain=chain)
+    out = tuple(program_jacobian(work, torques, v) for v in variables)
     return out if program is not None else tuple(work.inline(M) for M in out)
 
 
-def tau_derivatives(model: Model, motors: bool = True, program: Program | None = None) -> tuple[sp.Matrix, sp.Matrix]:
+def tau_derivatives(model: Model, motors: bool = True, program: Program | None = None, *,
+                    chain: Chain | None = None) -> tuple[sp.Matrix, sp.Matrix]:
     """(∂τ/∂q, ∂τ/∂q̇), n × n each, of τ(q, q̇, q̈) with gravity, motors and the tool wrench."""
-    return _tau_jacobians(model, motors, program, model.q, model.qd)
+    return tau_jacobians(model, motors, program, model.q, model.qd, chain=chain)
 
 
-def dtau_dq(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
-    """∂τ/∂q, entry (i, j) = ∂τ_i/∂q_j."""
-    return _tau_jacobians(model, motors, program, model.q)[0]
+def dtau_dq(model: Model, motors: bool = True, program: Program | None = None, *,
+            chain: Chain | None = None) -> sp.Matrix:
+    """∂τ/∂q, entry (i, j) = ∂τ_i/∂q_j (N·m/rad for revolute pairs)."""
+    return tau_jacobians(model, motors, program, model.q, chain=chain)[0]
 
 
-def dtau_dqd(model: Model, motors: bool = True, program: Program | None = None) -> sp.Matrix:
-    """∂τ/∂q̇, entry (i, j) = ∂τ_i/∂q̇_j."""
-    return _tau_jacobians(model, motors, program, model.qd)[0]
+def dtau_dqd(model: Model, motors: bool = True, program: Program | None = None, *,
+             chain: Chain | None = None) -> sp.Matrix:
+    """∂τ/∂q̇, entry (i, j) = ∂τ_i/∂q̇_j (N·m·s/rad for revolute pairs)."""
+    return tau_jacobians(model, motors, program, model.qd, chain=chain)[0]

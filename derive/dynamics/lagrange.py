@@ -13,10 +13,10 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive.dynamics.terms import christoffel_coriolis
+from derive.dynamics.coriolis import christoffel_coriolis
 from derive.kinematics.forward import frames
 from derive.models.model import Model
-from derive.dynamics.newton_euler import rotor_inertia, rotor_screw
+from derive.dynamics.chain import rotor_inertia, rotor_screw
 from derive.algebra.spatial import Ad, inverse_transform, link_inertia
 
 

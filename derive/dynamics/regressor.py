@@ -19,7 +19,7 @@ import sympy as sp
 
 from derive.models.model import Model, inertial_symbols, numeric, substitute, symbolic_inertia
 from derive.algebra.program import Program
-from derive.dynamics.newton_euler import Chain, newton_euler_classical
+from derive.dynamics.newton_euler import tau
 
 
 NAMES = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
@@ -83,5 +83,5 @@ def regressor(model: Model, program: Program | None = None) -> tuple[sp.Matrix, 
     columns = []
     for s in internal:
         unit = substitute(sym, {p: sp.Integer(int(p == s)) for p in internal})
-        columns.append(newton_euler_classical(Chain.of(unit), program=program).tau)
+        columns.append(tau(unit, program=program))
     return sp.Matrix.hstack(*columns), pi

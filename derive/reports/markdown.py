@@ -8,7 +8,7 @@ import sympy as sp
 
 from derive import kinematics as kin
 from derive.models.model import Model
-from derive.dynamics.terms import forces, tau
+from derive.dynamics.newton_euler import forces, tau
 from derive.reports.notation import grouped, matrix_entries, thesis_dynamics_text, thesis_text
 from derive.codegen.render import render
 

@@ -19,7 +19,7 @@ from functools import cache
 
 import sympy as sp
 
-from derive.dynamics.terms import forces, tau
+from derive.dynamics.newton_euler import forces, tau
 from derive.models.loader import load
 from derive.reports.notation import grouped, trig_abbreviations
 from derive.algebra.trig import reduce_trig

@@ -34,7 +34,7 @@ from derive import kinematics
 from derive.dynamics import lagrange
 from derive.models import loader
 from derive.algebra import spatial
-from derive.dynamics.terms import christoffel, coriolis_matrix, gravity_vector, mass_matrix
+from derive.dynamics import christoffel, coriolis_matrix, gravity_vector, mass_matrix
 from derive.algebra.expr import symbol
 from derive.dynamics.newton_euler import rnea
 from derive.algebra.trig import reduce_trig

@@ -37,7 +37,8 @@ from derive.dynamics import lagrange as lag
 from derive.models import loader
 from derive.algebra import spatial
 from derive.algebra.expr import symbol
-from derive.dynamics.newton_euler import Chain, rnea
+from derive.dynamics.chain import Chain
+from derive.dynamics.newton_euler import rnea
 from derive.algebra.trig import reduce_trig, trig_equal
 from derive.thesis.algebra import FUNCTIONS, NotationError, compare, evaluate, skew
 from derive.thesis.check import Verdict, claim, entry_by_id, expect, printed_value, verdict_of
