@@ -199,11 +199,15 @@ def base_regressor(model: Model, program: Program | None = None,
     """(Y_b, base parameters): τ = Y_b β, Y_b the columns of Y that β retains.
 
     ``bp`` is the model's :func:`base_parameters` when the caller has found them
-    already (they cost a few seconds on a 6-joint arm); else they are found here.
+    already (they cost a few seconds on a 6-joint arm); else they are found here, from
+    the same derivation of Y.  With a ``program``, Y_b refers to its named values;
+    without, Y_b is in closed form.
     """
-    Y, pi = regressor(model, program)
-    bp = base_parameters(model) if bp is None else bp
-    return Y.extract(list(range(Y.rows)), list(bp.columns)), bp
+    work = Program() if program is None else program
+    Y, pi = regressor(model, work)
+    bp = base_parameters(model, derived=(Y, pi, work)) if bp is None else bp
+    Yb = Y.extract(list(range(Y.rows)), list(bp.columns))
+    return (Yb if program is not None else work.inline(Yb)), bp
 
 
 class _Evaluator:

@@ -13,25 +13,27 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from derive.algebra.spatial import Ad, inverse_transform, link_inertia
+from derive.dynamics.chain import rotor_inertia, rotor_screw
 from derive.dynamics.coriolis import christoffel_coriolis
 from derive.kinematics.forward import frames
 from derive.models.model import Model
-from derive.dynamics.chain import rotor_inertia, rotor_screw
-from derive.algebra.spatial import Ad, inverse_transform, link_inertia
 
 
 @dataclass(frozen=True)
 class Lagrangian:
-    T: sp.Expr  # kinetic energy
-    U: sp.Expr  # potential energy
-    M: sp.Matrix
-    C: sp.Matrix
-    G: sp.Matrix
-    tau: sp.Matrix
+    """The energies and the terms of τ = M q̈ + C q̇ + G they give, for the model's symbols."""
+
+    T: sp.Expr  # kinetic energy, J
+    U: sp.Expr  # potential energy, J (zero at the base frame's origin)
+    M: sp.Matrix  # n×n mass matrix ∂²T/∂q̇²
+    C: sp.Matrix  # n×n Christoffel Coriolis matrix of M
+    G: sp.Matrix  # n×1 gravity torques ∂U/∂q
+    tau: sp.Matrix  # n×1 joint torques / forces
 
 
 def body_jacobians(model: Model) -> list[sp.Matrix]:
-    """6×n body Jacobian of every link: column k is (T_0i⁻¹ ∂T_0i/∂q_k)^∨."""
+    """6×n body Jacobian of every link, in its joint frame: column k is (T_0i⁻¹ ∂T_0i/∂q_k)^∨, V_i = J_i q̇."""
     out = []
     for T in frames(model):
         Tinv = inverse_transform(T)
@@ -44,6 +46,7 @@ def body_jacobians(model: Model) -> list[sp.Matrix]:
 
 
 def lagrange(model: Model, motors: bool = True) -> Lagrangian:
+    """Lagrange's equations of ``model`` (rotors included unless ``motors=False``); see the module docstring."""
     n, q, qd, qdd = model.dof, model.q, sp.Matrix(model.qd), sp.Matrix(model.qdd)
     g = sp.Matrix(model.gravity)
     Js = body_jacobians(model)

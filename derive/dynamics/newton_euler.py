@@ -43,6 +43,7 @@ names are the variables of the emitted code.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -62,6 +63,14 @@ class LinkTwists(NamedTuple):
     W: sp.Matrix  # the twist of the right factor q̇_r of the bilinear form; V itself otherwise
     Vdot: sp.Matrix  # V̇, gravity included (the base accelerates at −g)
     a: sp.Matrix | None = None  # −ad(S_i q̇_i) W_i, the velocity term of V̇_i; None where no joint moves
+
+
+class JointRates(NamedTuple):
+    """q̇_i, q̈_i of one joint, and q̇_r,i of the right factor of the bilinear form (None: quadratic form)."""
+
+    qd: sp.Expr
+    qd_right: sp.Expr | None
+    qdd: sp.Expr
 
 
 class LinkVectors(NamedTuple):
@@ -99,11 +108,11 @@ class NewtonEuler:
         return tuple(m.Vdot for m in self.motion)
 
 
-class Arrangement:
+class Arrangement(ABC):
     """The motion quantities one recursion carries, and how each step acts on them.
 
-    Every method takes ``keep``, the recorder of named values (identity without a program).
-    ``bilinear`` is True when the recursion evaluates the bilinear form B(q̇, q̇_r).
+    ``keep`` is the recorder of named values (the identity without a program); ``bilinear``
+    is True when the recursion evaluates the bilinear form B(q̇, q̇_r).
     """
 
     name: str
@@ -112,30 +121,33 @@ class Arrangement:
     # emitted values, so each arrangement keeps its own.
     rotor_first: bool
 
+    @abstractmethod
     def base(self, gravity: sp.Matrix):
         """Motion of the base (frame 0): at rest, accelerating at −g (m/s²) to stand for gravity."""
-        raise NotImplementedError
 
+    @abstractmethod
     def at_home(self, parent, home: Step, bilinear: bool, keep):
         """The motion of link i − 1 in the home frame of joint i (the rotor's frame)."""
-        raise NotImplementedError
 
-    def across_joint(self, at_home, motion: Step, joint: Joint, S: sp.Matrix, qd, qd_right, qdd, bilinear: bool,
-                     keep):
+    @abstractmethod
+    def across_joint(self, at_home, motion: Step, joint: Joint, S: sp.Matrix, rates: JointRates, keep):
         """Link i's motion: carried across the joint's motion, plus the joint's rate q̇_i and q̈_i."""
-        raise NotImplementedError
 
-    def spin(self, at_home, rotor: Rotor, qd, qd_right, qdd, bilinear: bool):
+    @abstractmethod
+    def spin(self, at_home, rotor: Rotor, rates: JointRates):
         """The rotor's motion: the home-frame motion plus the spin k_r q̇_i about its axis."""
-        raise NotImplementedError
 
+    @abstractmethod
     def body_wrench(self, J: sp.Matrix, motion, keep) -> sp.Matrix:
         """The wrench (n, f) a body of spatial inertia J needs for ``motion``, in its frame."""
-        raise NotImplementedError
 
+    @abstractmethod
     def to_parent(self, steps: JointSteps, F: sp.Matrix, keep) -> sp.Matrix:
         """Ad*(T_{i,i+1}⁻¹) F: the wrench of link i + 1, from frame i + 1 into frame i."""
-        raise NotImplementedError
+
+    def rotor_wrench(self, at_home, rotor: Rotor, rates: JointRates, keep) -> sp.Matrix:
+        """The wrench on the rotor of joint i, in its frame (recorded)."""
+        return keep(self.body_wrench(rotor.inertia, self.spin(at_home, rotor, rates), keep))
 
 
 class LieGroupArrangement(Arrangement):
@@ -154,17 +166,18 @@ class LieGroupArrangement(Arrangement):
         W = twist_to_child((home,), parent.W) if bilinear else V
         return LinkTwists(V, W, twist_to_child((home,), parent.Vdot))
 
-    def across_joint(self, at_home, motion, joint, S, qd, qd_right, qdd, bilinear, keep):
+    def across_joint(self, at_home, motion, joint, S, rates, keep):
+        qd, qd_right, qdd = rates
         V = keep(twist_to_child((motion,), at_home.V) + S * qd)
-        W = keep(twist_to_child((motion,), at_home.W) + S * qd_right) if bilinear else V
+        W = V if qd_right is None else keep(twist_to_child((motion,), at_home.W) + S * qd_right)
         a = -ad(S * qd) * W
         Vdot = keep(twist_to_child((motion,), at_home.Vdot) + S * qdd + a)
         return LinkTwists(V, W, Vdot, a)
 
-    def spin(self, at_home, rotor, qd, qd_right, qdd, bilinear):
-        k, S = rotor.gear_ratio, rotor.screw
+    def spin(self, at_home, rotor, rates):
+        (qd, qd_right, qdd), k, S = rates, rotor.gear_ratio, rotor.screw
         V = at_home.V + S * k * qd
-        W = at_home.W + S * k * qd_right if bilinear else V
+        W = V if qd_right is None else at_home.W + S * k * qd_right
         Vdot = at_home.Vdot + S * k * qdd - ad(S * k * qd) * W
         return LinkTwists(V, W, Vdot)
 
@@ -192,8 +205,8 @@ class ClassicalArrangement(Arrangement):
         acc = parent.acc + U * t if any(x != 0 for x in t) else parent.acc
         return LinkVectors(R.T * parent.w, R.T * parent.wd, R.T * acc)
 
-    def across_joint(self, at_home, motion, joint, S, qd, qd_right, qdd, bilinear, keep):
-        R, t = motion
+    def across_joint(self, at_home, motion, joint, S, rates, keep):
+        (R, t), (qd, _, qdd) = motion, rates
         z = sp.Matrix(joint.local.axis)
         if joint.revolute:
             w0 = R.T * at_home.w
@@ -205,8 +218,8 @@ class ClassicalArrangement(Arrangement):
         acc = keep(at_home.acc + U * t + 2 * at_home.w.cross(z * qd) + z * qdd)
         return LinkVectors(at_home.w, at_home.wd, acc)
 
-    def spin(self, at_home, rotor, qd, qd_right, qdd, bilinear):
-        k, z = rotor.gear_ratio, rotor.screw[:3, :]
+    def spin(self, at_home, rotor, rates):
+        (qd, _, qdd), k, z = rates, rotor.gear_ratio, rotor.screw[:3, :]
         w = at_home.w + z * k * qd
         wd = at_home.wd + z * k * qdd + at_home.w.cross(z * k * qd)
         return LinkVectors(w, wd, at_home.acc)  # the rotor's origin is the home frame's
@@ -283,22 +296,16 @@ def newton_euler(chain: Chain, qd=None, qdd=None, gravity=None, f_ext=None, qd_r
     parent = arrangement.base(g)
     motion, rotor_F = [], []
     for i, joint in enumerate(model.joints):
-        steps, rotor = chain.steps[i], chain.rotor[i]
+        steps, rotor, rates = chain.steps[i], chain.rotor[i], JointRates(qd[i], qd_r[i], qdd[i])
         at_home = arrangement.at_home(parent, steps.home, bilinear, keep)
-
-        def rotor_wrench():
-            spun = arrangement.spin(at_home, rotor, qd[i], qd_r[i], qdd[i], bilinear)
-            return keep(arrangement.body_wrench(rotor.inertia, spun, keep))
-
+        F_rotor = None
         if rotor is not None and arrangement.rotor_first:
-            rotor_F.append(rotor_wrench())
-        parent = arrangement.across_joint(at_home, steps.motion, joint, S[i], qd[i], qd_r[i], qdd[i], bilinear,
-                                          keep)
-        if rotor is None:
-            rotor_F.append(None)
-        elif not arrangement.rotor_first:
-            rotor_F.append(rotor_wrench())
+            F_rotor = arrangement.rotor_wrench(at_home, rotor, rates, keep)
+        parent = arrangement.across_joint(at_home, steps.motion, joint, S[i], rates, keep)
+        if rotor is not None and not arrangement.rotor_first:
+            F_rotor = arrangement.rotor_wrench(at_home, rotor, rates, keep)
         motion.append(parent)
+        rotor_F.append(F_rotor)
 
     F = [None] * n
     tau = sp.zeros(n, 1)
