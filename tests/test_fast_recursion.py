@@ -20,7 +20,8 @@ from derive.algebra.geometry import homogeneous, inverse_transform, rot
 from derive.models.loader import load, load_model_text
 from derive.models.model import Link, joint_frame_link, numeric
 from derive.codegen.passes import _Factoring, count_ops
-from derive.dynamics.chain import Chain
+from derive.algebra.program import Program
+from derive.dynamics.chain import Chain, Rotor
 from derive.dynamics.newton_euler import CLASSICAL, body_wrench, newton_euler, velocity_matrix
 from derive.algebra.spatial import Ad, ad_star, link_inertia, twist_to_child, wrench_to_parent
 from derive.algebra.trig import trig_equal
@@ -123,6 +124,40 @@ def test_classical_recursion_is_algorithm_232_at_random_states(model_id):
     for _ in range(100):
         x = [rng.uniform(-2, 2) for _ in args]
         assert max(abs(d) for d in diff(*x)) <= 1e-11 * max(1.0, max(abs(s) for s in scale(*x)))
+
+
+def test_chain_records_rotors_and_steps_as_typed_records():
+    """Chain.of keeps each motor as a Rotor of the joint's data, and T_{i−1,i} = home · motion."""
+    model = load_model_text(RPR, "<rpr>")
+    chain = Chain.of(model)
+    for joint, rotor, steps, T in zip(model.joints, chain.rotor, chain.steps, chain.T):
+        if joint.motor is None:
+            assert rotor is None
+            continue
+        assert isinstance(rotor, Rotor) and rotor.gear_ratio == joint.motor.gear_ratio
+        assert rotor.home == steps.home and rotor.screw == sp.Matrix([*joint.local.axis, 0, 0, 0])
+        assert trig_equal(homogeneous(*steps.home) * homogeneous(*steps.motion), T)
+    assert all(r is None for r in Chain.of(model, motors=False).rotor)
+
+
+def test_a_prepared_chain_gives_the_same_recorded_program():
+    """chain= reuses one Chain for several quantities: same values and names as preparing it each time."""
+    model = load("siciliano_planar2")
+    chain = Chain.of(model)
+    for derive_with in (dyn.mass_matrix, dyn.coriolis_matrix, dyn.gravity_vector, dyn.tau):
+        fresh, reused = Program(), Program()
+        assert derive_with(model, program=fresh) == derive_with(model, program=reused, chain=chain)
+        assert fresh.assignments == reused.assignments
+    with pytest.raises(ValueError, match="another model"):
+        dyn.tau(load("thesis_planar2"), chain=chain)
+    with pytest.raises(ValueError, match="not both"):
+        dyn.mass_matrix(model, q=[0, 0], chain=chain)
+
+
+def test_classical_arrangement_refuses_the_bilinear_form():
+    chain = Chain.of(load("thesis_planar2"))
+    with pytest.raises(ValueError, match="no bilinear form"):
+        newton_euler(chain, qd_right=[1, 0], arrangement=CLASSICAL)
 
 
 def test_joint_frame_parameters_are_the_same_body():

@@ -24,7 +24,7 @@ arrangements are the same physics, frames and results (proved equal in the tests
       body wrench J_i V̇_i − ad*(V_i)(J_i V_i)
 
   It also has the bilinear form B(q̇, q̇_r) of the velocity terms (``qd_right``), whose
-  polarisation gives the Christoffel Coriolis matrix.
+  polarisation gives the Christoffel Coriolis matrix; C and the joint forces are emitted by it.
 - :data:`CLASSICAL`, Luh–Walker–Paul in the "customised" form of Khalil–Kleinfinger:
   ω, ω̇ and the classical acceleration of each frame origin, so the linear velocity is
   never formed; with U = [ω̇] + [ω]²::
