@@ -20,7 +20,9 @@ from derive.algebra.geometry import homogeneous, inverse_transform, rot
 from derive.models.loader import load, load_model_text
 from derive.models.model import Link, joint_frame_link, numeric
 from derive.codegen.passes import _Factoring, count_ops
-from derive.dynamics.newton_euler import Chain, _body_wrench, newton_euler, newton_euler_classical, velocity_matrix
+from derive.algebra.program import Program
+from derive.dynamics.chain import Chain, Rotor
+from derive.dynamics.newton_euler import CLASSICAL, body_wrench, newton_euler, velocity_matrix
 from derive.algebra.spatial import Ad, ad_star, link_inertia, twist_to_child, wrench_to_parent
 from derive.algebra.trig import trig_equal
 
@@ -44,7 +46,7 @@ def test_body_wrench_is_the_spatial_one_for_a_generic_body():
     V = sp.Matrix.vstack(w, v)
     Vdot = sp.Matrix.vstack(wd, a - w.cross(v))
     spatial = J * Vdot - ad_star(V) * (J * V)
-    assert sp.expand(_body_wrench(J, w, wd, a) - spatial) == sp.zeros(6, 1)
+    assert sp.expand(body_wrench(J, w, wd, a) - spatial) == sp.zeros(6, 1)
 
 
 def test_velocity_matrix_moves_accelerations():
@@ -71,7 +73,7 @@ def test_classical_recursion_is_algorithm_232_symbolically(model_id):
     model = load(model_id)
     chain = Chain.of(model)
     f_ext = sp.symbols("fe0:6", real=True)
-    lie, classical = newton_euler(chain, f_ext=f_ext), newton_euler_classical(chain, f_ext=f_ext)
+    lie, classical = newton_euler(chain, f_ext=f_ext), newton_euler(chain, f_ext=f_ext, arrangement=CLASSICAL)
     assert trig_equal(classical.tau, lie.tau)
     for a, b in zip(classical.F, lie.F):
         assert trig_equal(a, b)
@@ -104,7 +106,7 @@ def test_classical_recursion_is_algorithm_232_for_a_prismatic_chain_with_motors(
     model = load_model_text(RPR, "<rpr>")
     chain = Chain.of(model)
     f_ext = sp.symbols("fe0:6", real=True)
-    lie, classical = newton_euler(chain, f_ext=f_ext), newton_euler_classical(chain, f_ext=f_ext)
+    lie, classical = newton_euler(chain, f_ext=f_ext), newton_euler(chain, f_ext=f_ext, arrangement=CLASSICAL)
     assert trig_equal(classical.tau, lie.tau)
 
 
@@ -114,7 +116,7 @@ def test_classical_recursion_is_algorithm_232_at_random_states(model_id):
     model = numeric(load(model_id))
     chain = Chain.of(model)
     f_ext = sp.symbols("fe0:6", real=True)
-    lie, classical = newton_euler(chain, f_ext=f_ext), newton_euler_classical(chain, f_ext=f_ext)
+    lie, classical = newton_euler(chain, f_ext=f_ext), newton_euler(chain, f_ext=f_ext, arrangement=CLASSICAL)
     args = list(model.q) + list(model.qd) + list(model.qdd) + list(f_ext)
     diff = sp.lambdify(args, list(lie.tau - classical.tau))
     scale = sp.lambdify(args, list(lie.tau))
@@ -122,6 +124,40 @@ def test_classical_recursion_is_algorithm_232_at_random_states(model_id):
     for _ in range(100):
         x = [rng.uniform(-2, 2) for _ in args]
         assert max(abs(d) for d in diff(*x)) <= 1e-11 * max(1.0, max(abs(s) for s in scale(*x)))
+
+
+def test_chain_records_rotors_and_steps_as_typed_records():
+    """Chain.of keeps each motor as a Rotor of the joint's data, and T_{i−1,i} = home · motion."""
+    model = load_model_text(RPR, "<rpr>")
+    chain = Chain.of(model)
+    for joint, rotor, steps, T in zip(model.joints, chain.rotor, chain.steps, chain.T):
+        if joint.motor is None:
+            assert rotor is None
+            continue
+        assert isinstance(rotor, Rotor) and rotor.gear_ratio == joint.motor.gear_ratio
+        assert rotor.home == steps.home and rotor.screw == sp.Matrix([*joint.local.axis, 0, 0, 0])
+        assert trig_equal(homogeneous(*steps.home) * homogeneous(*steps.motion), T)
+    assert all(r is None for r in Chain.of(model, motors=False).rotor)
+
+
+def test_a_prepared_chain_gives_the_same_recorded_program():
+    """chain= reuses one Chain for several quantities: same values and names as preparing it each time."""
+    model = load("siciliano_planar2")
+    chain = Chain.of(model)
+    for derive_with in (dyn.mass_matrix, dyn.coriolis_matrix, dyn.gravity_vector, dyn.tau):
+        fresh, reused = Program(), Program()
+        assert derive_with(model, program=fresh) == derive_with(model, program=reused, chain=chain)
+        assert fresh.assignments == reused.assignments
+    with pytest.raises(ValueError, match="another model"):
+        dyn.tau(load("thesis_planar2"), chain=chain)
+    with pytest.raises(ValueError, match="not both"):
+        dyn.mass_matrix(model, q=[0, 0], chain=chain)
+
+
+def test_classical_arrangement_refuses_the_bilinear_form():
+    chain = Chain.of(load("thesis_planar2"))
+    with pytest.raises(ValueError, match="no bilinear form"):
+        newton_euler(chain, qd_right=[1, 0], arrangement=CLASSICAL)
 
 
 def test_joint_frame_parameters_are_the_same_body():

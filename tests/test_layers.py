@@ -26,7 +26,7 @@ APP = {"catalog", "generate", "cli", "__main__", "__init__"}
 
 
 def layer_of(module: str) -> str:
-    """``derive.dynamics.terms`` → ``dynamics``; the top-level modules are the app layer."""
+    """``derive.dynamics.mass_matrix`` → ``dynamics``; the top-level modules are the app layer."""
     parts = module.split(".")
     if parts[0] != "derive":
         raise ValueError(module)
@@ -127,14 +127,14 @@ def test_no_test_module_imports_another_test_module():
 
 
 @pytest.mark.parametrize("module, source, expected", [
-    ("derive.kinematics.forward", "from derive.dynamics.terms import tau", "a layer it may not see"),
+    ("derive.kinematics.forward", "from derive.dynamics.mass_matrix import tau", "a layer it may not see"),
     ("derive.algebra.trig", "from derive.models import model", "a layer it may not see"),
     ("derive.codegen.emit", "from derive.kinematics.forward import fk", "a layer it may not see"),
     ("derive.reports.ops", "from derive.catalog import functions", "a layer it may not see"),
     ("derive.models.urdf", "from derive.models.loader import _psd", "private name _psd"),
     ("derive.thesis.outputs", "from ..dynamics.terms import _unit", "private name _unit"),
-    ("derive.dynamics.terms", "from derive import load", "package face"),
-    ("derive.dynamics.terms", "from test_dynamics_reference import rnea_np", "test module"),
+    ("derive.dynamics.mass_matrix", "from derive import load", "package face"),
+    ("derive.dynamics.mass_matrix", "from test_dynamics_reference import rnea_np", "test module"),
     ("derive.reports.ops", "import derive.thesis.check", "a layer it may not see"),
 ])
 def test_the_checker_finds_each_kind_of_violation(module, source, expected):
@@ -143,8 +143,8 @@ def test_the_checker_finds_each_kind_of_violation(module, source, expected):
 
 
 @pytest.mark.parametrize("module, source", [
-    ("derive.dynamics.terms", "from derive.kinematics.forward import local_transforms"),
-    ("derive.dynamics.terms", "from derive.algebra import spatial"),
+    ("derive.dynamics.mass_matrix", "from derive.kinematics.forward import local_transforms"),
+    ("derive.dynamics.mass_matrix", "from derive.algebra import spatial"),
     ("derive.codegen.passes", "from derive.algebra.program import internal_symbol"),
     ("derive.cli", "from derive import catalog"),
     ("derive.thesis.sections_32", "from derive.dynamics import lagrange"),
