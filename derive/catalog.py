@@ -29,6 +29,7 @@ from derive import kinematics as kin
 from derive.algebra.program import Program
 from derive.codegen.ir import Function, Input, Output
 from derive.dynamics.base_parameters import BaseParameters, base_parameters, base_regressor
+from derive.dynamics.chain import Chain
 from derive.dynamics.derivatives import dtau_dq, dtau_dqd
 from derive.dynamics.regressor import regressor
 from derive.kinematics.derivatives import jacobian_dot
@@ -45,8 +46,8 @@ class Workspace:
     """One model on its way to code: the model, the functions' name prefix, and what is derived once.
 
     ``motors=False`` leaves the motors out of the dynamics.  The base parameters
-    are found on first use and then shared by every quantity and report of this
-    model that needs them.
+    and the Newton–Euler chain are made on first use and then shared by every
+    quantity and report of this model that needs them.
     """
 
     model: Model
@@ -56,6 +57,11 @@ class Workspace:
     @cached_property
     def base_parameters(self) -> BaseParameters:
         return base_parameters(self.model)
+
+    @cached_property
+    def chain(self) -> Chain:
+        """What every Newton–Euler pass of this model shares: T_{i−1,i}(q), screws, inertias, rotors."""
+        return Chain.of(self.model, motors=self.motors)
 
     def inputs(self, *groups: str) -> tuple[Input, ...]:
         """The argument arrays q, qd, qdd named in ``groups`` (in that order), then p if the model has any."""
@@ -194,7 +200,7 @@ def _recorded(quantity: str, value: Callable[..., sp.Matrix], groups: tuple[str,
     program of the function's own."""
     def build(ws: Workspace) -> list[Function]:
         program = Program()
-        matrix = value(ws.model, motors=ws.motors, program=program)
+        matrix = value(ws.model, motors=ws.motors, program=program, chain=ws.chain)
         return [Function(ws.name(quantity), ws.model.id, quantity, doc, ws.inputs(*groups),
                          (Output(output, Matrix(matrix)),), tuple(program.assignments))]
     return build
@@ -218,7 +224,8 @@ _dtau_dqd = _recorded("dtau_dqd", dtau_dqd, STATE, "dtau_dqd",
 def _forward_dynamics(ws: Workspace) -> list[Function]:
     applied = tuple(sp.Dummy(f"tau{i + 1}", real=True) for i in range(ws.model.dof))
     program = Program()
-    value, checks = dyn.forward_dynamics(ws.model, applied, motors=ws.motors, program=program, with_checks=True)
+    value, checks = dyn.forward_dynamics(ws.model, applied, motors=ws.motors, program=program, with_checks=True,
+                                         chain=ws.chain)
     doc = ("Forward dynamics qdd = M(q)^-1 (tau - C(q, qd) qd - g(q)), by an L D L^T solve. M must be "
            f"positive definite: where pivot j of L D L^T is not above {float(dyn.SINGULAR_PIVOT):g} tr M "
            "(joints whose links carry no mass or inertia, or a singular configuration) there is no result: "
@@ -250,7 +257,7 @@ def _base_regressor(ws: Workspace) -> list[Function]:
 
 
 def _joint_forces(ws: Workspace) -> list[Function]:
-    F = dyn.forces(ws.model, motors=ws.motors)
+    F = dyn.forces(ws.model, motors=ws.motors, chain=ws.chain)
     value = sp.Matrix([e for Fi in F for e in Fi[3:5]])
     doc = "Joint forces (f1x, f1y, f2x, f2y, ...): force of link i-1 on link i along x_i, y_i, in frame i."
     return [Function(ws.name("forces"), ws.model.id, "forces", doc, ws.inputs(*STATE), (Output("f", Matrix(value)),))]
