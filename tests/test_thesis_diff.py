@@ -49,9 +49,9 @@ def test_every_entry_has_exactly_one_check():
 def test_run_refuses_a_missing_or_unknown_check():
     entries = ENTRIES[:2]
     with pytest.raises(KeyError, match="no thesis check"):
-        check.run(entries, {entries[0]["id"]: check.not_checkable("x")})
+        check.run(entries, {entries[0]["id"]: check.not_checkable()})
     with pytest.raises(KeyError, match="not in the transcription"):
-        check.run(entries[:1], {entries[0]["id"]: check.not_checkable("x"), "nope": check.not_checkable("x")})
+        check.run(entries[:1], {entries[0]["id"]: check.not_checkable(), "nope": check.not_checkable()})
 
 
 def test_a_check_that_raises_is_a_checker_failure():
@@ -62,9 +62,18 @@ def test_a_check_that_raises_is_a_checker_failure():
 
 
 def test_a_mismatch_without_explanation_is_refused():
-    cmp = compare(sp.Symbol("x"), 0)
+    verdict = check.verdict_of(compare(sp.Symbol("x"), 0), 0)
+    assert verdict.status == "mismatch"
     with pytest.raises(AssertionError, match="explanation"):
-        check.verdict_of(cmp, 0)
+        check.with_prose("an entry without texts", verdict, None)
+    with pytest.raises(AssertionError, match="explanation"):
+        check.run(ENTRIES[:1], {ENTRIES[0]["id"]: lambda entry: verdict}, texts={})
+
+
+def test_a_check_that_writes_its_own_prose_is_refused():
+    verdict = check.Verdict("match", 0, explanation="words in the code")
+    with pytest.raises(ValueError, match="own prose"):
+        check.with_prose(ENTRIES[0]["id"], verdict, None)
 
 
 # --- the comparison itself ----------------------------------------------------------------

@@ -12,13 +12,19 @@ a section module (``sections_2``, ``sections_31``, ...).  A check returns a
 * ``not-checkable``: nothing to compare (prose, a naming convention, an ellipsis),
   with the reason in ``explanation``.
 
+A check decides and computes; it writes no prose.  The words (a match's note, a
+mismatch's explanation and consequence, the reason an entry is not checkable) are
+data: the entry's table in the section module's ``sections_X.toml``
+(:mod:`derive.thesis.prose`), filled by :func:`run` with the values the check put
+in ``Verdict.values``.
+
 A check that raises is a failure of the checker, not a finding about the thesis.
 """
 
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 from importlib import import_module
 from pathlib import Path
@@ -26,6 +32,7 @@ from typing import Any, Callable, Mapping
 
 import sympy as sp
 
+from derive.thesis import prose as prose_data
 from derive.thesis.algebra import Comparison, NotationError, Quat, compare, evaluate
 
 DATA = Path(__file__).resolve().parent / "transcription.toml"
@@ -37,15 +44,16 @@ CATEGORIES = ("formula", "text")
 @dataclass
 class Verdict:
     status: str
-    derived: Any = None  # a notation value, or text
-    difference: Any = None
-    explanation: str = ""
-    consequence: str = ""
+    derived: Any = None  # a notation value, or text (None: the entry's ``derived`` text, if any)
+    difference: Any = None  # printed - derived (None: the entry's ``difference`` text, if any)
+    explanation: str = ""  # filled by run() from the data file: the note, explanation or reason
+    consequence: str = ""  # filled by run() from the data file
     method: str = ""  # exact | numeric | witness | model | none
     witness: dict = field(default_factory=dict)  # for a mismatch: a point where printed != derived
     # for a mismatch: "formula" (a printed formula or mathematical claim is wrong) or "text"
     # (the formulas are right; a cross-reference, a word or a name in the text is not)
     category: str = "formula"
+    values: dict = field(default_factory=dict)  # computed values that the entry's texts name as ${name}
 
     def __post_init__(self):
         if self.status not in STATUSES:
@@ -81,6 +89,23 @@ def registry() -> dict[str, Check]:
             if key in out:
                 raise ValueError(f"thesis check {key!r} registered twice ({name})")
             out[key] = check
+    return out
+
+
+def prose_by_id() -> dict[str, prose_data.Prose]:
+    """id -> the data file that holds its texts: the file of the module that checks it.
+
+    A table for an id that its module does not check (a typo, an entry moved to another
+    section) is an error.
+    """
+    out: dict[str, prose_data.Prose] = {}
+    for name in SECTION_MODULES:
+        checks = import_module(f"{__package__}.{name}").CHECKS
+        texts = prose_data.load(name)
+        stray = sorted(set(texts.entries) - set(checks))
+        if stray:
+            raise prose_data.ProseError(f"{texts.path.name}: tables for ids that {name} does not check: {stray}")
+        out.update(dict.fromkeys(texts.entries, texts))
     return out
 
 
@@ -141,19 +166,17 @@ def assemble(rows: list[list]) -> sp.Matrix:
 
 # --- check builders --------------------------------------------------------------------
 
-def verdict_of(cmp: Comparison, derived, explanation: str = "", consequence: str = "",
-               match_note: str = "") -> Verdict:
+def verdict_of(cmp: Comparison, derived, values: Mapping | None = None) -> Verdict:
+    """The verdict of a comparison; its texts come from the entry's table (see :func:`run`)."""
+    values = dict(values or {})
     if cmp.equal:
-        return Verdict("match", derived, explanation=match_note, method=cmp.method)
-    if not explanation:
-        raise AssertionError("a mismatch needs an explanation; write one in the check")
-    return Verdict("mismatch", derived, cmp.difference_value, explanation, consequence, cmp.method,
-                   dict(cmp.witness))
+        return Verdict("match", derived, method=cmp.method, values=values)
+    return Verdict("mismatch", derived, cmp.difference_value, method=cmp.method, witness=dict(cmp.witness),
+                   values=values)
 
 
 def expect(derived: Callable[[], Any], env: Mapping | Callable[[], Mapping] | None = None,
-           functions: Mapping | None = None, explanation: str = "", consequence: str = "",
-           assume: Mapping | None = None, note: str = "") -> Check:
+           functions: Mapping | None = None, assume: Mapping | None = None) -> Check:
     """Check: the entry's printed value equals ``derived()`` (our engine's value)."""
     def check(entry: dict) -> Verdict:
         e = env() if callable(env) else env
@@ -161,13 +184,12 @@ def expect(derived: Callable[[], Any], env: Mapping | Callable[[], Mapping] | No
         if entry["kind"] == "equation":
             value = value[1]
         ours = derived()
-        return verdict_of(compare(value, ours, assume=assume), ours, explanation, consequence, note)
+        return verdict_of(compare(value, ours, assume=assume), ours)
     return check
 
 
 def identity(env: Mapping | Callable[[], Mapping] | None = None, functions: Mapping | None = None,
-             explanation: str = "", consequence: str = "", assume: Mapping | None = None,
-             note: str = "") -> Check:
+             assume: Mapping | None = None) -> Check:
     """Check an equation entry as a claim: lhs and rhs, both evaluated in the notation, agree.
 
     ``derived`` is the left-hand side as the notation evaluates it, i.e. what the printed
@@ -176,7 +198,7 @@ def identity(env: Mapping | Callable[[], Mapping] | None = None, functions: Mapp
     def check(entry: dict) -> Verdict:
         e = env() if callable(env) else env
         lhs, rhs = printed_value(entry, e, functions)
-        return verdict_of(compare(rhs, lhs, assume=assume), lhs, explanation, consequence, note)
+        return verdict_of(compare(rhs, lhs, assume=assume), lhs)
     return check
 
 
@@ -185,17 +207,57 @@ def claim(fn: Callable[[dict], Verdict]) -> Check:
     return fn
 
 
-def text_error(derived: str, difference: str, explanation: str, consequence: str) -> Check:
-    """A mismatch in the text around correct formulas: a wrong cross-reference, word or name."""
+def text_error() -> Check:
+    """A mismatch in the text around correct formulas: a wrong cross-reference, word or name.
+
+    What is right (``derived``), what differs, how we know and what follows are the entry's texts.
+    """
     def check(entry: dict) -> Verdict:
-        return Verdict("mismatch", derived, difference, explanation, consequence, "claim", category="text")
+        return Verdict("mismatch", method="claim", category="text")
     return check
 
 
-def not_checkable(reason: str) -> Check:
+def not_checkable() -> Check:
+    """Nothing to compare; the reason is the entry's ``explanation``."""
     def check(entry: dict) -> Verdict:
-        return Verdict("not-checkable", explanation=reason, method="none")
+        return Verdict("not-checkable", method="none")
     return check
+
+
+# --- the texts of a verdict ------------------------------------------------------------
+
+TEXT_OF_STATUS = {"match": "note", "mismatch": "explanation", "not-checkable": "explanation"}
+
+
+def with_prose(key: str, verdict: Verdict, texts: prose_data.Prose | None) -> Verdict:
+    """The verdict with its texts from the entry's table, filled with ``verdict.values``.
+
+    A match takes ``note``, a mismatch ``explanation`` and ``consequence``, a not-checkable
+    entry ``explanation``; ``derived`` and ``difference`` texts fill what the check left None.
+    A mismatch or a not-checkable entry without an explanation is refused, and so is a
+    check that wrote its own prose or a text that the check also computed.
+    """
+    where = texts.path.name if texts else "the data file of its section"
+    if verdict.explanation or verdict.consequence:
+        raise ValueError(f"thesis check {key!r} wrote its own prose; it belongs in {where}")
+    main = TEXT_OF_STATUS[verdict.status]
+    wanted = (main, "consequence", "derived", "difference") if verdict.status == "mismatch" else \
+        (main, "derived", "difference")
+    if texts is None:
+        if verdict.values:
+            raise prose_data.ProseError(f"thesis check {key!r} gives values {sorted(verdict.values)} "
+                                        "but its entry has no texts")
+        filled = {}
+    else:
+        filled = texts.entry(key, wanted, verdict.values)
+    for name in ("derived", "difference"):
+        if name in filled and getattr(verdict, name) is not None:
+            raise prose_data.ProseError(f"{where}: [entry.{key!r}] {name} is also computed by the check")
+    if verdict.status != "match" and not filled.get(main):
+        raise AssertionError(f"a {verdict.status} needs an explanation; write one in {where} [entry.{key!r}]")
+    return replace(verdict, explanation=filled.get(main, ""), consequence=filled.get("consequence", ""),
+                   derived=filled.get("derived", verdict.derived),
+                   difference=filled.get("difference", verdict.difference))
 
 
 # --- running ---------------------------------------------------------------------------
@@ -207,9 +269,12 @@ class Result:
 
 
 def run(entries: list[dict] | None = None, checks: Mapping[str, Check] | None = None,
-        progress: Callable[[str], None] = lambda _: None) -> list[Result]:
+        progress: Callable[[str], None] = lambda _: None,
+        texts: Mapping[str, prose_data.Prose] | None = None) -> list[Result]:
+    """Every entry's verdict, in transcription order, with its texts (see :func:`with_prose`)."""
     entries = load_entries() if entries is None else entries
     checks = registry() if checks is None else checks
+    texts = prose_by_id() if texts is None else texts
     missing = [e["id"] for e in entries if e["id"] not in checks]
     if missing:
         raise KeyError(f"no thesis check registered for {missing}")
@@ -225,9 +290,10 @@ def run(entries: list[dict] | None = None, checks: Mapping[str, Check] | None = 
             raise RuntimeError(f"thesis check {entry['id']!r} failed: {type(exc).__name__}: {exc}") from exc
         if not isinstance(verdict, Verdict):
             raise TypeError(f"thesis check {entry['id']!r} returned {type(verdict).__name__}")
-        out.append(Result(entry, verdict))
+        out.append(Result(entry, with_prose(entry["id"], verdict, texts.get(entry["id"]))))
     return out
 
 
-__all__ = ["Verdict", "Result", "load_entries", "registry", "printed_value", "expect", "identity",
-           "claim", "text_error", "not_checkable", "verdict_of", "run", "entry_by_id", "Quat", "compare"]
+__all__ = ["Verdict", "Result", "load_entries", "registry", "prose_by_id", "printed_value", "expect", "identity",
+           "claim", "text_error", "not_checkable", "verdict_of", "with_prose", "run", "entry_by_id", "Quat",
+           "compare"]

@@ -39,8 +39,11 @@ from derive.algebra.expr import symbol
 from derive.dynamics.newton_euler import rnea
 from derive.algebra.trig import reduce_trig
 from derive.thesis.algebra import Comparison, NotationError, as_matrix, compare, evaluate, skew, vec
+from derive.thesis import prose
 from derive.thesis.check import (Check, Verdict, claim, entry_by_id, load_entries, not_checkable, printed_value, text_error,
                     verdict_of)
+
+PROSE = prose.load(__name__)
 
 # --- shared values ---------------------------------------------------------------------
 
@@ -161,25 +164,19 @@ def _continuous_numbering() -> dict[int, str]:
     return out
 
 
-_RUN_NOTE = (
-    "The three references of 2.3.1–2.3.2 that do not fit, \"(4)\" for 2.3.1 (1), \"(10)\" for 2.3.1 (7) "
-    "and \"(14)\" for 2.3.2 (1), are all explained by one continuous numbering: 2.2.1 prints (1)–(2), "
-    "2.2.2 none and 2.3 prints (3), continuing them; numbered on from there, 2.3.1 (1)–(10) would be "
-    "(4)–(13) and 2.3.2 (1) would be (14). The references seem to keep the numbers of such a version of the "
-    "text, while the equations of 2.3.1 and 2.3.2 were renumbered from (1).")
+def _reference_error(number: int, meant: str) -> Check:
+    """A cross-reference "(number)" that, in the continuous numbering, is the equation ``meant``.
 
-
-def _reference_error(number: int, meant: str, derived: str, explanation: str, consequence: str) -> Check:
-    """A cross-reference "(number)" that, in the continuous numbering, is the equation ``meant``."""
+    The entry's texts say what is meant (``derived``) and why; the difference is computed.
+    """
     def check(entry: dict) -> Verdict:
         if f"({number})" not in entry["printed"]:
             raise NotationError(f"{entry['id']!r}: the printed text does not refer to ({number})")
         run = _continuous_numbering()
         if run.get(number) != meant:
             raise AssertionError(f"({number}) of the continuous numbering is {run.get(number)}, not {meant}")
-        difference = f"refers to ({number}) for {meant} (its number {number} in a continuous numbering)"
-        return Verdict("mismatch", derived, difference, f"{explanation} {_RUN_NOTE}", consequence, "claim",
-                       category="text")
+        difference = PROSE.text("cross-reference", "difference", number=number, meant=meant)
+        return Verdict("mismatch", difference=difference, method="claim", category="text")
     return check
 
 
@@ -389,15 +386,10 @@ def _inverse_dynamic_model(entry: dict) -> Verdict:
         raise AssertionError("the engine's inverse dynamics depends on other quantities than q, q̇, q̈, f_e")
     needed = [name for name, group in groups.items() if free & group]
     derived = f"Γ = f({', '.join(needed)})"
+    values = {"needed": ", ".join(needed), "printed": ", ".join(printed)}
     if sorted(printed) == sorted(needed):
-        return Verdict("match", derived, method="claim", explanation=(
-            "The printed arguments q, q̇, q̈, f_e are those the inverse dynamics depends on: the engine's "
-            "recursion for the planar arm of 3.2 with a symbolic end-effector wrench f_e returns torques that "
-            "depend on them (and on the arm's constant parameters) only, and on each of them."))
-    return Verdict("mismatch", derived, f"printed f({', '.join(printed)})", explanation=(
-        f"The torques of the inverse dynamics (the engine's recursion for the arm of 3.2 with an end-effector "
-        f"wrench f_e) depend on {', '.join(needed)}; the printed model lists {', '.join(printed)}."),
-        consequence="The argument list of the inverse dynamic model is incomplete or too long.", method="claim")
+        return Verdict("match", derived, method="claim", values=values)
+    return Verdict("mismatch", derived, f"printed f({', '.join(printed)})", method="claim", values=values)
 
 
 # --- 2.3.1 ----------------------------------------------------------------------------
@@ -421,9 +413,7 @@ def _adjoint_definition(entry: dict) -> Verdict:
     env = {**_twist_env(), "h": _hat(h)}
     printed = _side(entry, "rhs", env)
     derived = _hat(spatial.Ad(_pose().G) * h)
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "The definition, with h a 4×4 matrix of se(3): G h G⁻¹ is again in se(3) and is the matrix of the "
-        "twist Ad(G) h of the engine (derive.algebra.spatial.Ad), so (1) and the 6×6 form (2) agree."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -436,10 +426,7 @@ def _velocity_change_of_frame(entry: dict) -> Verdict:
     # with R; v_1 is the velocity of the material point at the origin of M_1 (at -Rᵀb in M_2).
     origin_of_1_in_2 = -P.R.T * P.b
     derived = _tidy(sp.Matrix.vstack(P.R * w2, P.R * (v2 + w2.cross(origin_of_1_in_2))))
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "Checked against the change of frame of a velocity field: ω_1 = R ω_2 and v_1, the velocity of the "
-        "point at the origin of M_1, is R (v_2 + ω_2 × (−Rᵀ b)) = R v_2 + [b] R ω_2; this is Ad_{T_12} V_2 "
-        "with the matrix (2)."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -449,9 +436,7 @@ def _adjoint_matrix_check(entry: dict) -> Verdict:
     engine = spatial.Ad(_pose().G) * _twist("h")
     if not _compare(derived, engine).equal:
         raise AssertionError("derive.algebra.spatial.Ad disagrees with the definition G h G^-1")
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "The 6×6 matrix of h ↦ G h G⁻¹ on twists ordered (ω, v), computed from the definition (1); the "
-        "engine's derive.algebra.spatial.Ad is the same matrix."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -459,22 +444,14 @@ def _dual_adjoint_conjugation(entry: dict) -> Verdict:
     F = _twist("hstar")
     printed = _wrench_of(_side(entry, "rhs", {**_twist_env(), "hstar": _wrench_matrix(F)}))
     derived = _tidy(_Ad_from_definition().T * F)
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "The thesis does not say how a wrench h* = (m, f) is written as a 4×4 matrix. Written as a matrix "
-        "paired with the twists by the trace, ⟨h*, x⟩ = tr(h* x̂) = m·ω + f·v, the conjugation G⁻¹ h* G is "
-        "exactly the dual of (1): tr(h* G x̂ G⁻¹) = tr(G⁻¹ h* G x̂), and its wrench is Ad_Gᵀ h*, the form "
-        "(4). (Identifying (m, f) with the matrix [[f], m; 0 0] of se(3), through the Klein form, gives the "
-        "same map.)"))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
 def _dual_adjoint_matrix(entry: dict) -> Verdict:
     printed = _block_matrix(entry, _twist_env())
     derived = _tidy(_Ad_from_definition().T * _twist("hstar"))
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "The dual of Ad_G for the pairing m·ω + f·v, ⟨Ad*_G h*, x⟩ = ⟨h*, Ad_G x⟩, has the matrix Ad_Gᵀ "
-        "(computed here from the definition (1)); it equals derive.algebra.spatial.Ad_star. Ad*_G carries wrenches "
-        "the opposite way to Ad_G: from the frame G maps into, to the frame G maps from."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -482,12 +459,7 @@ def _dual_is_transpose(entry: dict) -> Verdict:
     env = _twist_env()
     printed_Ad = _block_matrix(entry_by_id("2.3.1 (2)"), env, times=False)
     printed_dual = _block_matrix(entry_by_id("2.3.1 (4)"), env, times=False)
-    return verdict_of(_compare(printed_dual, printed_Ad.T), printed_Ad.T, match_note=(
-        "The matrix of (4) is the transpose of that of (2), for the same G; and both are right (see (2) and "
-        "(4)): with twists ordered (ω, v), wrenches (moment, force) and the pairing m·ω + f·v, the dual of "
-        "Ad_G has the matrix Ad_Gᵀ. It follows that Ad*_G carries wrenches in the opposite direction to "
-        "Ad_G: the wrench analogue of V_1 = Ad_{T_12}(V_2) is F_1 = Ad*_{T_12⁻¹}(F_2) (see the example that "
-        "follows)."))
+    return verdict_of(_compare(printed_dual, printed_Ad.T), printed_Ad.T)
 
 
 @claim
@@ -500,18 +472,7 @@ def _force_change_of_frame(entry: dict) -> Verdict:
     f1 = P.R * f2
     derived = _tidy(sp.Matrix.vstack(P.R * m2 + P.b.cross(f1), f1))
     return verdict_of(
-        _compare(printed, derived), derived,
-        explanation=(
-            "The example prints F_1 = Ad*_{T_12}(F_2). With T_12 = (R, b) mapping M_2 to M_1 (the example of "
-            "V_1 just before) and Ad*_G the transpose of Ad_G as (4) defines it, Ad*_{T_12} gives (Rᵀ m_2 − "
-            "Rᵀ[b] f_2, Rᵀ f_2): that maps wrenches written in M_1 into M_2. The change of frame of a force "
-            "system (resultant R f_2, moment about the origin of M_1 equal to R m_2 + b × R f_2) is "
-            "F_1 = Ad*_{T_12⁻¹}(F_2) = (Ad_{T_12⁻¹})ᵀ F_2; the same follows from the invariance of power, "
-            "F_1ᵀ V_1 = F_2ᵀ V_2 with V_1 = Ad_{T_12} V_2."),
-        consequence=(
-            "The same missing inverse recurs in the backward recursion of 2.3.2. The worked example of 3.2.1 "
-            "states Ad*_{T_{i,i+1}⁻¹} = (Ad_{T_{i,i+1}⁻¹})ᵀ, and the matrix it prints under the label "
-            "Ad*_{T_12} is (Ad_{T_12⁻¹})ᵀ, so its torques are not affected."))
+        _compare(printed, derived), derived)
 
 
 @claim
@@ -519,19 +480,14 @@ def _bracket_definition(entry: dict) -> Verdict:
     g, h = _twist("g"), _twist("h")
     printed = _side(entry, "rhs", {"g": _hat(g), "h": _hat(h)})
     derived = _hat(spatial.ad(g) * h)
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "gh − hg of the 4×4 matrices of se(3) is the matrix of the twist ad(g) h of the engine "
-        "(derive.algebra.spatial.ad). Remark: the left-hand side is printed ad_g without its argument (ad_g(h) = "
-        "[g, h] is meant, as (6) writes it). (The sentence after (5), g, h ∈ se(3)*, is its own entry.)"))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
 def _bracket_matrix(entry: dict) -> Verdict:
     printed = _block_matrix(entry, _twist_env())
     derived = _tidy(_ad_from_definition(_twist("g")) * _twist("h"))
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "The 6×6 matrix of h ↦ gh − hg on twists (ω, v), computed from the definition (5); the engine's "
-        "derive.algebra.spatial.ad is the same matrix."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -540,26 +496,14 @@ def _dual_bracket(entry: dict) -> Verdict:
     printed = _wrench_of(_side(entry, "rhs", {"g": _hat(g), "hstar": _wrench_matrix(F)}))
     derived = _ad_from_definition(g).T * F
     return verdict_of(
-        _compare(printed, derived), derived,
-        explanation=(
-            "Equation (7) prints ad*_g(h*) = gh* − h*g. The dual of ad_g, defined like Ad* by "
-            "⟨ad*_g h*, x⟩ = ⟨h*, ad_g x⟩, is h* ↦ h*g − gh* = −[g, h*] when a wrench is a 4×4 matrix paired "
-            "with twists by the trace (the reading under which (3) is the dual of (1)): tr(h* (gx − xg)) = "
-            "tr((h*g − gh*) x). It is also the derivative of (3), d/dt (e^{−tg} h* e^{tg}) at t = 0. Its "
-            "matrix is ad_gᵀ, which is (8); the printed (7) is the negative of (8). (The Klein-form reading "
-            "of a wrench as [[f], m; 0 0] gives the same sign.)"),
-        consequence=(
-            "Only this formula is affected: the matrix form (8), the Newton–Euler equation (1) of 2.3.2 and "
-            "the worked example of 3.2.1 all use ad*_g = ad_gᵀ."))
+        _compare(printed, derived), derived)
 
 
 @claim
 def _dual_bracket_matrix(entry: dict) -> Verdict:
     printed = _block_matrix(entry, _twist_env())
     derived = _tidy(_ad_from_definition(_twist("g")).T * _twist("hstar"))
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "The dual of ad_g for the pairing m·ω + f·v has the matrix ad_gᵀ (from the definition (5)); it "
-        "equals derive.algebra.spatial.ad_star, the form the recursion of 2.3.2 needs (see 2.3.2 (1))."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 def _joint_exp(x):
@@ -600,14 +544,7 @@ def _exponential_index(entry: dict) -> Verdict:
     if not _compare(printed, dh[0]).equal:
         raise AssertionError("M_1 e^{S_1 q_1} should be T_{0,1} of the DH table")
     return verdict_of(
-        cmp, derived,
-        explanation=(
-            "Equation (9) prints T_{i,i+1} = M_i e^{S_i q_i}, while the sentence before it introduces T_{i−1,i} "
-            "and M_i is the transformation between links i − 1 and i. M_i e^{S_i q_i} is T_{i−1,i}: for the "
-            "arm of 3.2 (M_1 = I, M_2 = Tx(L1), S = (0, 0, 1, 0, 0, 0)), M_1 e^{S_1 θ1} equals T_{0,1} of its "
-            "Denavit–Hartenberg table, not T_{1,2}. The formula should read T_{i−1,i} = M_i e^{S_i q_i}."),
-        consequence=(
-            "An index typo: the algorithm of 2.3.2 and the example of 3.2.1 use T_{i−1,i} = M_i e^{S_i q_i}."))
+        cmp, derived)
 
 
 @claim
@@ -620,13 +557,7 @@ def _product_of_transforms(entry: dict) -> Verdict:
     if not _compare(A[0] * A[1] * A[2], derived).equal:
         raise AssertionError("T_{0,3} should be T_{0,1} T_{1,2} T_{2,3}")
     return verdict_of(
-        _compare(printed, derived), derived,
-        explanation=(
-            "Equation (10) prints the second factor as T_{i,i+2}. The composition of successive transforms "
-            "is T_{i,j} = T_{i,i+1} T_{i+1,i+2} … T_{j−1,j}; read as printed, for i = 0 and j = 3 (the "
-            "ellipsis empty) it gives T_{0,1} T_{0,2} T_{2,3} = T_{0,1} T_{0,1} T_{1,2} T_{2,3}, which is not "
-            "the pose T_{0,3} of the forward kinematics of a three-joint chain."),
-        consequence="An index typo: the example of 3.2.1 composes T_{0,2} = T_{0,1} T_{1,2} correctly.")
+        _compare(printed, derived), derived)
 
 
 # --- 2.3.2 ----------------------------------------------------------------------------
@@ -648,10 +579,7 @@ def _spatial_inertia(entry: dict) -> Verdict:
     derived = sp.hessian(energy, list(V))  # the kinetic energy is ½ Vᵀ J V
     if not _compare(derived, spatial.spatial_inertia(e["m"], e["r"], e["I"])).equal:
         raise AssertionError("derive.algebra.spatial.spatial_inertia disagrees with the kinetic energy")
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "J is the matrix of the kinetic energy ½ Vᵀ J V = ½ m |v + ω × r|² + ½ ωᵀ I ω of a body whose centre "
-        "of mass is at r from the origin of V (the point where the load is applied) and whose inertia about "
-        "the centre of mass is I; the block m stands for m·1. derive.algebra.spatial.spatial_inertia is the same."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -665,11 +593,7 @@ def _newton_euler_equation(entry: dict) -> Verdict:
     a_c = vd + w.cross(v) + wd.cross(r) + w.cross(w.cross(r))
     f = m * a_c
     derived = sp.Matrix.vstack(I * wd + w.cross(I * w) + r.cross(f), f)
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "Checked against Newton's and Euler's laws for a body with V = (ω, v) in a body frame whose origin "
-        "is the load point and V̇ the derivative of its components: f = m a_c with a_c = v̇ + ω × v + ω̇ × r "
-        "+ ω × (ω × r), moment about the origin I ω̇ + ω × I ω + r × f. It holds with ad*_V = ad_Vᵀ, the form "
-        "(8) (not the printed (7))."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -680,10 +604,7 @@ def _twist_ordering(entry: dict) -> Verdict:
     J = spatial.spatial_inertia(m, r, I)  # = J of (2) (see that check), rows and columns ordered (ω, v)
     v_com = v + w.cross(r)
     derived = (m * v_com.dot(v_com) + (w.T * I * w)[0]) / 2  # kinetic energy, centre of mass at r
-    return verdict_of(_compare((V.T * J * V)[0] / 2, derived), derived, match_note=(
-        "With V as printed, (ω, v): ω the angular velocity and v the velocity of the origin of V, ½ Vᵀ J V "
-        "with J of (2) is the kinetic energy ½ m |v + ω × r|² + ½ ωᵀ I ω of the body (centre of mass at r "
-        "from the origin); with the order (v, ω) it is not. (6) and the Ad of 2.3.1 use the same order."))
+    return verdict_of(_compare((V.T * J * V)[0] / 2, derived), derived)
 
 
 @claim
@@ -698,20 +619,14 @@ def _wrench_ordering(entry: dict) -> Verdict:
     F = printed_value(entry, {"M": moment, "F": f})  # the printed vector (moment, force)
     V = sp.Matrix.vstack(w, v)  # the twist (ω, v) of "2.3.2 V"
     derived = sum((fa.dot(v + w.cross(pa)) for fa, pa in zip(forces, points)), sp.Integer(0))
-    return verdict_of(_compare((F.T * V)[0], derived), derived, match_note=(
-        "With F as printed, (M, F): the moment M about the origin of V and the resultant F, Fᵀ V = M·ω + F·v "
-        "is the power Σ f_a · (v + ω × p_a) of the forces f_a applied at the points p_a of a body moving with "
-        "the twist V = (ω, v); with the order (F, M) it is not. This is the pairing that makes Ad* the "
-        "transpose of Ad in 2.3.1 ((4), (8) use the same order). The printed F for both the wrench and its "
-        "force is only a clash of letters."))
+    return verdict_of(_compare((F.T * V)[0], derived), derived)
 
 
 @claim
 def _base_at_rest(entry: dict) -> Verdict:
     derived = _vee(sp.zeros(4))  # the base pose T_00 = 1 is constant: (T_00⁻¹ Ṫ_00)^∨ = 0
     printed = _side(entry, "rhs", {}) * sp.ones(6, 1)  # the printed 0, as a twist
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "The base frame is fixed, so its twist is zero; the engine starts its recursion from V_0 = 0."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -722,10 +637,7 @@ def _base_acceleration(entry: dict) -> Verdict:
     derived = spatial.twist((0, 0, 0), -sp.Matrix(model.gravity))
     if not _compare(_euler_lagrange(), _planar_dynamics().tau).equal:
         raise AssertionError("the engine's torques with gravity disagree with Lagrange's equation")
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "Here g is the 6-vector the example of 3.2.1 uses, (0, 0, 0, 0, g, 0) for gravity g along −y: the base "
-        "is given the acceleration opposite to gravity, so that every link feels its weight. That is the "
-        "engine's V̇_0 = (0, −g⃗), and its torques, gravity included, equal those of Lagrange's equation."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -743,10 +655,7 @@ def _exponential_step(entry: dict) -> Verdict:
         derived.append(geo.inverse_transform(previous) * current)
         previous = current
     derived = _tidy(sp.Matrix.vstack(*derived))
-    return verdict_of(_compare(sp.Matrix.vstack(*printed), derived), derived, match_note=(
-        "Checked on the arm of 3.2 against its Denavit–Hartenberg table, and on the PUMA of 3.1 against its "
-        "base-frame table (T_{i−1,i} = T_{0,i−1}⁻¹ T_{0,i} with T_{0,i} = K_i H_i, the displacement of 3.1.2 "
-        "applied to the home pose)."))
+    return verdict_of(_compare(sp.Matrix.vstack(*printed), derived), derived)
 
 
 def _home_frames(model):
@@ -782,14 +691,14 @@ def _velocity_product(i: int) -> sp.Matrix:
     return kin.Vdot[i - 1] - carried - e["S_i"] * e["qddot_i"]
 
 
-def _forward_step(derived_of, note: str, env_extra=lambda i: {}) -> Check:
+def _forward_step(derived_of, env_extra=lambda i: {}) -> Check:
     """A step of the forward recursion, printed vs derived, stacked over the links of the spatial chain."""
     def check(entry: dict) -> Verdict:
         n = _chain().dof
         links = range(1, n + 1)
         printed = sp.Matrix.vstack(*[_side(entry, "rhs", {**_step_env(i), **env_extra(i)}) for i in links])
         derived = _tidy(sp.Matrix.vstack(*[derived_of(i) for i in links]))
-        return verdict_of(_compare(printed, derived), derived, match_note=note)
+        return verdict_of(_compare(printed, derived), derived)
     return check
 
 
@@ -807,21 +716,7 @@ def _backward_force(entry: dict) -> Verdict:
         printed.append(_side(entry, "rhs", env))
         derived.append(ne.F[i - 1])
     return verdict_of(
-        _compare(sp.Matrix.vstack(*printed), sp.Matrix.vstack(*derived)), sp.Matrix.vstack(*derived),
-        explanation=(
-            "The backward step prints F_i = Ad*_{T_{i,i+1}}(F_{i+1}) + … . F_{i+1}, the wrench on link i + 1, "
-            "is written in frame i + 1 and must be carried into frame i, which is Ad*_{T_{i,i+1}⁻¹} = "
-            "(Ad_{T_{i,i+1}⁻¹})ᵀ, as in the recursion of [11] (after Park, Bobrow and Ploen) that the thesis "
-            "cites for its algorithm, and as the thesis itself writes in 3.2.1, Ad*_{T_{i,i+1}⁻¹} = "
-            "(Ad_{T_{i,i+1}⁻¹})ᵀ; "
-            "Ad*_{T_{i,i+1}} = (Ad_{T_{i,i+1}})ᵀ carries wrenches the other way (see the example F_1 of 2.3.1). "
-            "On a spatial three-joint chain, with every other input correct, the printed step gives wrenches "
-            "F_1, F_2 different from those of the recursion whose torques τ_i = S_iᵀ F_i equal the torques of "
-            "Lagrange's equation. On the arm of 3.2 it would give the moment of the force f_2 of F_2 about "
-            "joint 1 as −L1 f_2y instead of L1 (s2 f_2x + c2 f_2y), and so a wrong τ_1."),
-        consequence=(
-            "The worked example of 3.2.1 writes Ad*_{T_{i,i+1}⁻¹} = (Ad_{T_{i,i+1}⁻¹})ᵀ and multiplies F_2 by "
-            "the matrix (Ad_{T_12⁻¹})ᵀ (under the label Ad*_{T_12}), so its F_1, τ_1 and τ_2 are not affected."))
+        _compare(sp.Matrix.vstack(*printed), sp.Matrix.vstack(*derived)), sp.Matrix.vstack(*derived))
 
 
 @claim
@@ -831,10 +726,7 @@ def _joint_torque(entry: dict) -> Verdict:
     printed = sp.Matrix([as_matrix(_side(entry, "rhs", {"S_i": kin.S[i], "F_i": ne.F[i]}))[0]
                          for i in range(model.dof)])
     derived = _chain_lagrange_tau()
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "With the wrenches of the (corrected) backward recursion, S_iᵀ F_i equals the torque or force of "
-        "Lagrange's equation for every joint of the spatial chain, the slider included (S = (0, a) picks the "
-        "force along its axis)."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 # --- 2.3.3 ----------------------------------------------------------------------------
@@ -856,10 +748,7 @@ def _lagrange_equation(entry: dict) -> Verdict:
         printed.append(_side(entry, "lhs", env, functions))
         derived.append(_side(entry, "rhs", env))
     derived = sp.Matrix(derived)
-    return verdict_of(_compare(sp.Matrix(printed), derived), derived, match_note=(
-        "For the arm of 3.2, the printed left-hand side d/dt(∂L/∂q̇_k) − ∂L/∂q_k, with L = T − U (the energies "
-        "of derive.dynamics.lagrange, from the link twists and the heights of the centres of mass) and d/dt the total "
-        "time derivative along the motion, equals the Newton–Euler torques Q_k = τ_k, k = 1, 2."))
+    return verdict_of(_compare(sp.Matrix(printed), derived), derived)
 
 
 @claim
@@ -869,9 +758,7 @@ def _lagrangian(entry: dict) -> Verdict:
     printed = _side(entry, "rhs", {"T_kin": d.T_kin, "U": d.U})
     if not _compare(_euler_lagrange(), d.tau).equal:
         raise AssertionError("Lagrange's equation with L = T - U should give the Newton-Euler torques")
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "The definition L = T − U; with it, Lagrange's equation (1) gives the Newton–Euler torques of the "
-        "arm of 3.2, gravity terms included (with T + U their sign would flip)."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 def _planar_sums(gamma=None):
@@ -886,11 +773,7 @@ def _kinetic_energy(entry: dict) -> Verdict:
     d, table, functions = _planar_sums()
     printed = _side(entry, "rhs", {}, functions)
     derived = d.T_kin
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "For the arm of 3.2: ½ Σ_i Σ_j M_ij q̇_i q̇_j with M from the Newton–Euler recursion equals the kinetic "
-        "energy ½ Σ V_iᵀ J_i V_i of the links computed from their twists. Remark: the sentence after (2) "
-        "writes M_ij ∈ R^{n×n} for the mass matrix; M = (M_ij) ∈ R^{n×n} is meant, its entries M_ij being "
-        "scalars."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -898,9 +781,7 @@ def _lagrangian_sum(entry: dict) -> Verdict:
     d, table, functions = _planar_sums()
     printed = _side(entry, "rhs", {"U": d.U}, functions)
     derived = d.T_kin - d.U
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "For the arm of 3.2: the printed sum, with M from the Newton–Euler recursion, minus U, is T − U with "
-        "T from the link twists."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -919,14 +800,7 @@ def _equation_of_motion(entry: dict) -> Verdict:
     if not _compare(sp.Matrix(corrected), derived).equal:
         raise AssertionError("the corrected (4) should give the Newton-Euler torques")
     return verdict_of(
-        _compare(sp.Matrix(printed), derived), derived,
-        explanation=(
-            "The first sum of (4) is printed Σ_{i=1}^n M_kj(q) q̈_j: its index is i while its summand depends "
-            "on j, so read literally it is n M_kj q̈_j with j unbound. It must be Σ_{j=1}^n M_kj q̈_j (row k of "
-            "M q̈, as (6) writes it). With that sum, the Christoffel symbols obtained from Lagrange's equation "
-            "and G_k = ∂U/∂q_k, (4) gives the Newton–Euler torques of the arm of 3.2 exactly."),
-        consequence=(
-            "A typo in the summation index; the matrix form (6) and the torques of 3.2.2 are unaffected."))
+        _compare(sp.Matrix(printed), derived), derived)
 
 
 @claim
@@ -948,19 +822,7 @@ def _christoffel_symbol(entry: dict) -> Verdict:
                     raise AssertionError("derive.dynamics.christoffel disagrees with Lagrange's equation")
     derived = sp.Matrix(derived)
     return verdict_of(
-        _compare(sp.Matrix(printed), derived), derived,
-        explanation=(
-            "Equation (5) prints the last term as +∂M_ij/∂q_k. Substituting T = ½ q̇ᵀ M q̇ into Lagrange's "
-            "equation gives the velocity terms Σ_i Σ_j (∂M_kj/∂q_i − ½ ∂M_ij/∂q_k) q̇_i q̇_j, whose symmetric "
-            "coefficients are Γ_ijk = ½ (∂M_kj/∂q_i + ∂M_ki/∂q_j − ∂M_ij/∂q_k): the last term has a minus sign. "
-            "The printed Γ_ijk exceeds the true one by ∂M_ij/∂q_k. For the arm of 3.2 (M depends on θ2 only) "
-            "this changes the symbols with k = 2: the printed Γ_112 is −m2 a2 L1 sin θ2 instead of "
-            "+m2 a2 L1 sin θ2, which reverses the centrifugal torque m2 a2 L1 s2 ω1² of τ2, and the printed "
-            "Γ_122 = Γ_212 are −m2 a2 L1 sin θ2 where the true value is 0, which adds a spurious "
-            "−2 m2 a2 L1 s2 ω1 ω2 to τ2 (τ1, with k = 1, is unaffected)."),
-        consequence=(
-            "The torques of 3.2.2 are obtained by differentiating the Lagrangian directly, not through (5), so "
-            "they are not affected (τ2 carries + m2 a2 L1 s2 ω1² and no ω1 ω2 term)."))
+        _compare(sp.Matrix(printed), derived), derived)
 
 
 @claim
@@ -969,9 +831,7 @@ def _gravity_term(entry: dict) -> Verdict:
     model = d.model
     printed = sp.Matrix([_side(entry, "rhs", {"U": d.U, "q_k": q}) for q in model.q])
     derived = d.G
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "For the arm of 3.2, ∂U/∂q_k of the potential energy of derive.dynamics.lagrange equals the gravity torques "
-        "G(q) = τ(q, 0, 0) of the Newton–Euler recursion."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -982,9 +842,7 @@ def _matrix_form(entry: dict) -> Verdict:
            "tau": d.lagrange_tau}
     printed = _side(entry, "lhs", env)
     derived = as_matrix(_side(entry, "rhs", env))
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "For the arm of 3.2: M, C (of the Christoffel symbols, C_kj = Σ_i Γ_ijk q̇_i) and G from the "
-        "Newton–Euler recursion give M q̈ + C q̇ + G equal to the torques of Lagrange's equation."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 def _last_link() -> SimpleNamespace:
@@ -1006,10 +864,7 @@ def _newton_law(entry: dict) -> Verdict:
     b = _last_link()
     printed = _side(entry, "rhs", {"m": b.m, "a_c": b.a_c})
     derived = b.force
-    return verdict_of(_compare(printed, derived), derived, match_note=(
-        "For the last link of the spatial chain: the joint force of the Newton–Euler recursion plus the weight "
-        "equals m a_c, with a_c the second derivative of the position of the centre of mass from the forward "
-        "kinematics (all in the link frame)."))
+    return verdict_of(_compare(printed, derived), derived)
 
 
 @claim
@@ -1021,16 +876,7 @@ def _euler_law(entry: dict) -> Verdict:
     if not _compare(_side(entry, "rhs", {**env, "r": b.c}), derived).equal:
         raise AssertionError("(8) should hold with r the centre of mass relative to p")
     return verdict_of(
-        _compare(printed, derived), derived,
-        explanation=(
-            "The text defines r as the position vector of the point p relative to the centre of mass. For a "
-            "point p of the link, ΣM_p = I_p ω̇ + ω × I_p ω + ρ × m a_p holds with ρ the position of the centre "
-            "of mass relative to p, the opposite vector; with r as defined, the last term must be −r × m a_p. "
-            "Checked on the last link of a spatial chain, p the origin of its frame: the moment about p of the "
-            "joint wrench and of the weight equals (8) with ρ, and differs from it with r = p − c."),
-        consequence=(
-            "Either the definition of r or the sign of its term is reversed; (8) is not used in the "
-            "applications of chapter 3, which use the Lie-group recursion and Lagrange's equations."))
+        _compare(printed, derived), derived)
 
 
 # --- the checks ------------------------------------------------------------------------
@@ -1039,84 +885,35 @@ CHECKS: dict[str, Check] = {
     "2.3 (3)": _inverse_dynamic_model,
     "2.3.1 (1)": _adjoint_definition,
     "2.3.1 example V1": _velocity_change_of_frame,
-    "2.3.1 (4) reference": _reference_error(
-        4, "2.3.1 (1)", "equation (1) of 2.3.1",
-        explanation=(
-            "The sentence says that h is written as a 4×4 matrix in equation (4). It is in equation (1), "
-            "Ad_G(h) = G h G⁻¹, that h is a 4×4 matrix of se(3); equation (4) of 2.3.1 is the 6-vector form of "
-            "Ad*, and it comes after the sentence."),
-        consequence="A wrong cross-reference; the formulas (1) and (2) it links are both right."),
+    "2.3.1 (4) reference": _reference_error(4, "2.3.1 (1)"),
     "2.3.1 (2)": _adjoint_matrix_check,
     "2.3.1 (3)": _dual_adjoint_conjugation,
     "2.3.1 (4)": _dual_adjoint_matrix,
     "2.3.1 Ad* transpose": _dual_is_transpose,
     "2.3.1 example F1": _force_change_of_frame,
     "2.3.1 (5)": _bracket_definition,
-    "2.3.1 g, h in se(3)*": text_error(
-        "g, h ∈ se(3) (twists)", "g, h ∈ se(3)* printed for g, h ∈ se(3)",
-        explanation=(
-            "The sentence after (5) says g, h ∈ se(3)*. The bracket ad_g(h) = [g, h] = gh − hg acts on se(3), "
-            "the twists (ω, v) written as 4×4 matrices [[ω], v; 0 0]: its 6-vector form (6) is written with "
-            "ω_g, v_g, ω_h, v_h, and gh − hg of two such matrices is the matrix of ad_g h of (6) (checked with "
-            "(5) and (6)). se(3)* is the space of the wrenches (moment, force), on which ad*_g acts, as (7) and "
-            "(8) write with h*; the text itself places velocities in se(3) and forces in se(3)* at the start "
-            "of 2.3.1."),
-        consequence="A slip of wording; (5) and (6) are right for g, h ∈ se(3), and (7)–(8) for h* ∈ se(3)*."),
+    "2.3.1 g, h in se(3)*": text_error(),
     "2.3.1 (6)": _bracket_matrix,
     "2.3.1 (7)": _dual_bracket,
     "2.3.1 (8)": _dual_bracket_matrix,
     "2.3.1 (9)": _exponential_index,
     "2.3.1 (10)": _product_of_transforms,
-    "2.3.1 q_i in se(3)": text_error(
-        "q_i ∈ ℝ (a joint angle or a joint displacement)", "q_i ∈ se(3) printed for q_i ∈ ℝ (S_i ∈ se(3))",
-        explanation=(
-            "The text says q_i ∈ se(3). The joint coordinate q_i is a real number, the angle of a revolute "
-            "joint or the displacement of a prismatic one, measured from the zero position; the joint screw "
-            "S_i is the element of se(3), and the product S_i q_i ∈ se(3) is what (9) exponentiates. In 3.2.1 "
-            "q_i = θ_i, and S_i q̇_i and τ_i = S_iᵀ F_i in 2.3.2 treat q_i as a scalar."),
-        consequence="A slip of wording (repeated in the next paragraph); no formula treats q_i otherwise."),
+    "2.3.1 q_i in se(3)": text_error(),
     "2.3.2 (1)": _newton_euler_equation,
-    "2.3.2 ad* reference": _reference_error(
-        10, "2.3.1 (7)", "equation (7) of 2.3.1 (with its matrix form (8))",
-        explanation=(
-            "The text says ad* is defined in (10). In 2.3.1, ad* is defined by (7) and its matrix form (8); "
-            "equation (10) of 2.3.1 is the product of transformations T_{i,j}."),
-        consequence="A wrong cross-reference; the operator meant, ad_Vᵀ of (8), is the right one for (1)."),
+    "2.3.2 ad* reference": _reference_error(10, "2.3.1 (7)"),
     "2.3.2 V": _twist_ordering,
     "2.3.2 F": _wrench_ordering,
     "2.3.2 (2)": _spatial_inertia,
-    "2.3.2 (14) reference": _reference_error(
-        14, "2.3.2 (1)", "equation (1) of 2.3.2",
-        explanation=(
-            "The sentence after (2) begins \"Dans (14)\", but 2.3.2 has only the equations (1) and (2). It "
-            "describes the Newton–Euler equation (1), F = J V̇ − ad*_V(J V), with J of (2): the load may be "
-            "applied at any point of the body, at r from its centre of mass (the load point is "
-            "the origin of V)."),
-        consequence="A wrong cross-reference; (1) and (2) are right."),
+    "2.3.2 (14) reference": _reference_error(14, "2.3.2 (1)"),
     "2.3.2 init V0": _base_at_rest,
     "2.3.2 init V0dot": _base_acceleration,
-    "2.3.2 init F": not_checkable(
-        "An input of the algorithm (the wrench at the end effector, zero when no load acts), not a relation "
-        "to check."),
+    "2.3.2 init F": not_checkable(),
     "2.3.2 step T": _exponential_step,
-    "2.3.2 step V": claim(_forward_step(
-        lambda i: _chain_kinematics().V[i - 1],
-        "On the spatial chain, fed with the correct V_{i−1}, the step gives the body twist V_i obtained by "
-        "differentiating the forward kinematics, for every link.")),
-    "2.3.2 step a": claim(_forward_step(
-        _velocity_product,
-        "On the spatial chain: −ad_{S_i q̇_i}(Ad_{T_{i−1,i}⁻¹} V_{i−1}) is the velocity-product term "
-        "V̇_i − Ad_{T_{i−1,i}⁻¹} V̇_{i−1} − S_i q̈_i of the time derivatives of the link twists from the "
-        "forward kinematics.")),
-    "2.3.2 step a alt": claim(_forward_step(
-        _velocity_product,
-        "The same term written with V_i: equal, since ad_{S_i q̇_i}(S_i q̇_i) = 0; checked on the spatial "
-        "chain as the first form.")),
-    "2.3.2 step Vdot": claim(_forward_step(
-        lambda i: _chain_kinematics().Vdot[i - 1],
-        "On the spatial chain without gravity (V̇_0 = 0), fed with the correct V̇_{i−1} and the engine's a_i, "
-        "the step gives the time derivative of the body twist V_i from the forward kinematics.",
-        env_extra=lambda i: {"a_i": _chain_recursion().a[i - 1]})),
+    "2.3.2 step V": claim(_forward_step(lambda i: _chain_kinematics().V[i - 1])),
+    "2.3.2 step a": claim(_forward_step(_velocity_product)),
+    "2.3.2 step a alt": claim(_forward_step(_velocity_product)),
+    "2.3.2 step Vdot": claim(_forward_step(lambda i: _chain_kinematics().Vdot[i - 1],
+                                           env_extra=lambda i: {"a_i": _chain_recursion().a[i - 1]})),
     "2.3.2 step F": _backward_force,
     "2.3.2 step tau": _joint_torque,
     "2.3.3 (1)": _lagrange_equation,

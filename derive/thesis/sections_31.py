@@ -19,7 +19,10 @@ from derive import kinematics as kin
 from derive.algebra.expr import symbol
 from derive.models.loader import load
 from derive.thesis.algebra import NotationError, axis_env, compare, evaluate
+from derive.thesis import prose
 from derive.thesis.check import Verdict, claim, entry_by_id, expect, identity, not_checkable, printed_value, verdict_of
+
+PROSE = prose.load(__name__)
 
 EXAMPLE = (sp.pi / 2, sp.pi / 2, 0, -sp.pi / 2, sp.pi / 2, sp.pi / 2)
 
@@ -88,11 +91,9 @@ def table_31_row(n: int):
         v = fields["v"]
         t = fields["t"] if isinstance(fields["t"], sp.MatrixBase) else sp.zeros(3, 1)
         axis, origin = home_lines()[n]
-        derived = f"axis {list(axis)} through {list(origin)} (frame R{n + 1} of table 3.2 at theta = 0)"
+        derived = PROSE.text("table rows", "table 3.1", axis=list(axis), origin=list(origin), frame=n + 1)
         if list(v) == list(axis) and _on_line(t, axis, origin):
-            return Verdict("match", derived, method="exact",
-                           explanation="the printed axis and point lie on the joint axis that the local "
-                                       "frames of table 3.2 place there at theta = 0")
+            return Verdict("match", derived, method="exact")
         raise AssertionError(f"table 3.1 row {n + 1} disagrees with table 3.2: {derived}")
     return check
 
@@ -108,8 +109,7 @@ def table_32_row(n: int):
         derived = f"axis {list(joint.local.axis)}, origin {list(joint.local.xyz)} in R{n}"
         if same:
             return Verdict("match", derived, method="exact",
-                           explanation="the frame puts joint %d on the axis line of table 3.1 "
-                                       "(axis %s through %s)" % (n + 1, list(base.axis), list(base.point)))
+                           values={"joint": n + 1, "axis": list(base.axis), "point": list(base.point)})
         raise AssertionError(f"table 3.2 row {n + 1} disagrees with the model or table 3.1: {derived}")
     return check
 
@@ -144,8 +144,7 @@ def distance_check(name: str, a: tuple[int, int], b: tuple[int, int]):
         axes = f"{'xz'[a[1] // 2]}{a[0]} and {'xz'[b[1] // 2]}{b[0]}"
         if sp.simplify(got - want) != 0:
             raise AssertionError(f"the distance between {axes} is {got}, not {name}")
-        return Verdict("match", got, method="exact", explanation=(
-            f"the distance between the axes {axes} of the frames of table 3.2 at theta = 0"))
+        return Verdict("match", got, method="exact", values={"axes": axes})
     return check
 
 
@@ -155,16 +154,7 @@ def d5_definition(entry: dict) -> Verdict:
     D3, d3 = symbol("D3"), symbol("d3")
     if sp.simplify(z12 - sp.Abs(D3 + d3)) != 0 or sp.simplify(z13 - sp.Abs(D3)) != 0:
         raise AssertionError(f"unexpected axis distances {z12}, {z13}")
-    return Verdict(
-        "mismatch", f"z1-z2 distance {z12}; z1-z3 distance {z13}",
-        "defines D5 (used in no formula) as the z1-z2 distance, and never defines D3",
-        "The list of lengths defines D5 as the distance between z1 and z2, but no formula of the thesis uses "
-        "D5, while D3, which every formula of 3.1 uses (tables 3.1 and 3.2, Ke, KL, the examples), is never "
-        "defined.  With the frames of table 3.2 at theta = 0 (O2 = (D3 + d3, 0, 0), O3 = O2 + (-d3, 0, L2)) "
-        "the distance between z1 and z2 is D3 + d3 and the distance between z1 and z3 is D3.  The entry "
-        "should read 'D3: distance between z1 and z3' (or D5 = D3 + d3).",
-        "The formulas are unaffected: they are consistent with tables 3.1 and 3.2, which use D3 and d3 "
-        "only; a reader must infer D3 from table 3.2.", method="claim", category="text")
+    return Verdict("mismatch", method="claim", category="text", values={"z12": z12, "z13": z13})
 
 
 # --- the consequence of a misprinted Ke entry -----------------------------------------
@@ -175,20 +165,13 @@ def ke_consequence(i: int, j: int, text: str) -> str:
     correct = at_example(Ke())[i, j]
     example = entry_by_id("3.1.2 example K")
     shown = evaluate(example["rows"][i][j], env())
-    label = f"Ke({i + 1},{j + 1})"
-    out = (f"KL({i + 1},{j + 1}) is printed with the correct sign, so the error is confined to the printed "
-           "list of Ke entries in 3.1.2.  "
-           f"At the worked example the printed {label} evaluates to {printed} and the correct one to "
-           f"{correct}; ")
+    start = PROSE.text("Ke consequence", "confined", row=i + 1, column=j + 1, printed=printed, correct=correct)
     if printed == correct:
-        out += "the example is unaffected."
-    elif shown == correct:
-        out += (f"the printed example matrix K shows {shown}, so it was computed from the correct Ke and "
-                "the example's p' stands.")
+        example_text = PROSE.text("Ke consequence", "example unaffected")
     else:
-        out += f"the printed example matrix K shows {shown}."
-    return out + ("  With the printed Ke entries the 3.1.5 claim C - D = 0 would fail; it holds for the "
-                  "correct Ke (proven).")
+        case = "example from the correct Ke" if shown == correct else "example shows"
+        example_text = PROSE.text("Ke consequence", case, shown=shown)
+    return start + example_text + PROSE.text("Ke consequence", "claim 3.1.5")
 
 
 def ke_entry(i: int, j: int):
@@ -197,8 +180,6 @@ def ke_entry(i: int, j: int):
 
 def ke_sign(row: int):
     """Ke(1,3) and Ke(2,3): the sign of the C1*S4 (S1*S4) term."""
-    name = "C1" if row == 1 else "S1"
-
     def check(entry: dict) -> Verdict:
         value = evaluate(entry["text"], env())
         ours = Ke()[row - 1, 2]
@@ -206,11 +187,7 @@ def ke_sign(row: int):
         diff = sp.factor(cmp.difference_value).xreplace(
             {sp.cos(q): sp.Symbol(f"C{n}") for n, q in enumerate(model().q, 1)} |
             {sp.sin(q): sp.Symbol(f"S{n}") for n, q in enumerate(model().q, 1)})
-        text = (f"The printed entry has +{name}*S4 inside the first bracket where the product A1...A6 of the "
-                f"conjugated joint transforms gives -{name}*S4: printed minus derived is {diff}, not zero "
-                "(exact proof).  The rotation parts of Ke and KL are proven equal, and "
-                f"KL({row},3) is printed with -{name}*S4, which confirms the correction.")
-        return verdict_of(cmp, ours, text, ke_consequence(row - 1, 2, entry["text"]))
+        return verdict_of(cmp, ours, {"difference": diff, "consequence": ke_consequence(row - 1, 2, entry["text"])})
     return check
 
 
@@ -228,9 +205,7 @@ def a_theta(entry: dict) -> Verdict:
     # R(theta, v) and the R of (I - R) t both stand for the rotation: any R, any point t
     printed = printed_value(entry, {**env(), "R": R, "t": t}, {"R": (lambda angle, axis: R, 2)})
     conj = geo.translation(list(t)) * geo.homogeneous(R) * geo.translation(list(-t))
-    return verdict_of(compare(printed, conj), conj, match_note=(
-        "the block form equals T(t) [R 0; 0 1] T(-t), the conjugation of a rotation about the origin by the "
-        "translation to the point t, for any 3x3 R and any point t"))
+    return verdict_of(compare(printed, conj), conj)
 
 
 # --- examples ---------------------------------------------------------------------
@@ -250,15 +225,13 @@ def p_final() -> sp.Matrix:
 def example_equation(entry: dict) -> Verdict:
     """p' = K p with K = Ke at the example: the same point as the Lie method's KL (-D3, 0, 0, 1)."""
     _, rhs = printed_value(entry, {**env(), "p": p_home()[:3, 0]}, FUNCTIONS)
-    return verdict_of(compare(rhs, p_final()), p_final(),
-                      match_note="K(example) (p, 1) by the engine's Ke equals KL(example) (-D3, 0, 0, 1)")
+    return verdict_of(compare(rhs, p_final()), p_final())
 
 
 @claim
 def example_p_r6(entry: dict) -> Verdict:
     D = kin.home_pose(model()).inv() * sp.Matrix([0, 0, symbol("L2") + symbol("D4"), 1])
-    return verdict_of(compare(printed_value(entry, env()), D), D,
-                      match_note="home_pose^-1 (0, 0, L2 + D4, 1): the point's coordinates in R6")
+    return verdict_of(compare(printed_value(entry, env()), D), D)
 
 
 @claim
@@ -268,14 +241,7 @@ def example_p_statement(entry: dict) -> Verdict:
     if not compare(D[:3, 0], sp.Matrix([-symbol("D3"), 0, 0])).equal:
         raise AssertionError("the example point is not (-D3, 0, 0) in R6")
     return Verdict(
-        "mismatch", D[:3, 0], "refers to 3.2.1 for the angles of the example of 3.1.2",
-        "The coordinates are right: (0, 0, L2 + D4) in the base frame is (-D3, 0, 0) in R6 at theta = 0 "
-        "(inverse of the home pose of the local frames).  But the text takes 'the same angles as 3.2.1'; "
-        "3.2.1 is the Newton-Euler section of the planar arm, and the angles meant are those of the "
-        "example of 3.1.2, theta = (pi/2, pi/2, 0, -pi/2, pi/2, pi/2).  The same wrong reference to 3.2.1 "
-        "recurs twice in 3.1.4 ('l'application numerique 3.2.1', '(voir 3.2.1)').",
-        "A wrong cross-reference only: the example uses the angles of 3.1.2 and its p' is correct.",
-        method="claim", category="text")
+        "mismatch", D[:3, 0], method="claim", category="text")
 
 
 def printed_As(section: str) -> dict[str, sp.Matrix]:
@@ -288,16 +254,14 @@ def kl_is_product(entry: dict) -> Verdict:
     """The product of the six printed A matrices of 3.1.3 equals the engine's KL."""
     A = printed_As("3.1.3")
     printed = A["A1"] * A["A2"] * A["A3"] * A["A4"] * A["A5"] * A["A6"]
-    return verdict_of(compare(printed, Kl()), Kl(),
-                      match_note="the product of the six printed matrices equals the engine's KL")
+    return verdict_of(compare(printed, Kl()), Kl())
 
 
 @claim
 def ke_is_product(entry: dict) -> Verdict:
     """K(theta1..theta6) = A1 ... A6 with the printed A matrices of 3.1.2 and K the engine's Ke."""
     lhs, rhs = printed_value(entry, {**env(), **printed_As("3.1.2")}, FUNCTIONS)
-    return verdict_of(compare(rhs, lhs), lhs, match_note=(
-        "the product of the six printed matrices A1...A6 equals the engine's Ke"))
+    return verdict_of(compare(rhs, lhs), lhs)
 
 
 # --- 3.1.5 -----------------------------------------------------------------------
@@ -335,11 +299,7 @@ def c_equals_d(entry: dict) -> Verdict:
     rotations = compare(Kl()[:3, :3] * sp.Matrix(XYZ), Ke()[:3, :3] * sp.Matrix(shifted))
     if not homogeneous.equal or rotations.equal:
         raise AssertionError("expected C = D in homogeneous form only")
-    return Verdict("match", Kl() * sp.Matrix([*XYZ, 1]), method="claim", explanation=(
-        "With homogeneous coordinates, KL (x, y, z, 1) = Ke (x + D3, y, L2 + D4 + z, 1) for all angles (exact "
-        "proof: KL = Ke Trans(D3, 0, L2 + D4)).  Remark: the relation is printed with 3-vectors, a shorthand "
-        "for the homogeneous 4-vectors that define C and D just above (a 4x4 matrix cannot multiply a "
-        "3-vector); read with the 3x3 rotation parts it would be false."))
+    return Verdict("match", Kl() * sp.Matrix([*XYZ, 1]), method="claim")
 
 
 @claim
@@ -348,33 +308,26 @@ def rotation_parts(entry: dict) -> Verdict:
     product = evaluate(entry["rhs"], env(), {"R": (rotation_of_joint, 1)}, entry["id"])  # lhs R(theta): the claim
     if not compare(product, Ke()[:3, :3]).equal:
         raise AssertionError("the product of the joint rotations is not the rotation part of Ke")
-    return verdict_of(compare(product, Kl()[:3, :3]), Kl()[:3, :3], match_note=(
-        "the product of the joint rotations about their base-frame axes (table 3.1), in joint order, equals "
-        "the rotation part of KL (local frames, table 3.2) and of Ke, for all angles"))
+    return verdict_of(compare(product, Kl()[:3, :3]), Kl()[:3, :3])
 
 
 @claim
 def rotation_ox(entry: dict) -> Verdict:
     R = at_example(Ke())[:3, :3]
     cmp = compare(R, geo.rot([1, 0, 0], sp.pi / 2))
-    return verdict_of(cmp, R, match_note="the rotation part of Ke (and KL) at the example is R(pi/2, i)")
+    return verdict_of(cmp, R)
 
 
 @claim
 def translation_column(entry: dict) -> Verdict:
     origin = Kl() * sp.Matrix([0, 0, 0, 1])
-    return verdict_of(compare(Kl()[:3, 3], origin[:3, 0]), origin[:3, 0], match_note=(
-        "true by construction of a homogeneous matrix: the last column of KL is the image of the origin of R6, "
-        "i.e. the translation of the map from R6 coordinates to R0 coordinates, p0 = R p6 + t"))
+    return verdict_of(compare(Kl()[:3, 3], origin[:3, 0]), origin[:3, 0])
 
 
 @claim
 def example_translation(entry: dict) -> Verdict:
     t = at_example(Kl())[:3, 3]
-    return verdict_of(compare(printed_value(entry, env()), t), t, match_note=(
-        "t is the last column of KL at the example: the R6 -> R0 map is the rotation R(pi/2, i) followed by "
-        "t.  Remark: read as the motion of the tool from its home pose, the translation that follows the rotation "
-        "about Ox is Ke's last column (L2 - D3 + D4, L2 + D3 + D4, 0) instead."))
+    return verdict_of(compare(printed_value(entry, env()), t), t)
 
 
 def _abbreviation(kind: str):
@@ -387,8 +340,7 @@ def _abbreviation(kind: str):
         ok = all(table[fn(q)] == sp.Symbol(f"{kind}{n}") for n, q in enumerate(model().q, 1))
         if not ok:
             raise AssertionError("derive.reports.notation does not use the thesis's abbreviations")
-        return Verdict("match", f"{kind}i = {fn.__name__}(theta_i), i = 1..6", method="model",
-                       explanation="the abbreviation that the generated printouts (derive.reports.notation) use")
+        return Verdict("match", f"{kind}i = {fn.__name__}(theta_i), i = 1..6", method="model")
     return check
 
 
@@ -400,11 +352,9 @@ CHECKS = {
     "3.1.2 A(theta)": a_theta,
     **{f"table 3.1 J{n + 1}": table_31_row(n) for n in range(6)},
     **{f"3.1.2 A{n + 1}": expect(lambda n=n: kin.base_transforms(model())[n], env) for n in range(6)},
-    "3.1.2 (I-R)t I": expect(lambda: sp.eye(3), env, note="the identity"),
-    "3.1.2 (I-R)t R": expect(lambda: geo.rot(list(model().joints[2].base.axis), model().q[2]), env,
-                             note="R(theta3, i), the rotation of joint 3"),
-    "3.1.2 (I-R)t t": expect(lambda: sp.Matrix(model().joints[2].base.point), env,
-                             note="the point of joint 3's axis in table 3.1"),
+    "3.1.2 (I-R)t I": expect(lambda: sp.eye(3), env),
+    "3.1.2 (I-R)t R": expect(lambda: geo.rot(list(model().joints[2].base.axis), model().q[2]), env),
+    "3.1.2 (I-R)t t": expect(lambda: sp.Matrix(model().joints[2].base.point), env),
     "3.1.2 (I-R)t": expect(lambda: (sp.eye(3) - geo.rot(list(model().joints[2].base.axis), model().q[2]))
                            * sp.Matrix(model().joints[2].base.point), env),
     "3.1.2 K": ke_is_product,
@@ -413,10 +363,8 @@ CHECKS = {
     "Ke(2,3)": ke_sign(2),
     "3.1.2 Ci": _abbreviation("C"),
     "3.1.2 Si": _abbreviation("S"),
-    "3.1.2 example p": expect(lambda: p_home()[:3, 0], env,
-                              note="the tool point (-D3, 0, 0) of R6 at theta = 0, in R0"),
-    "3.1.2 example angles": not_checkable("the input angles of the worked example (used by the checks of the "
-                                          "example's K, p' and of 3.1.3-3.1.5)"),
+    "3.1.2 example p": expect(lambda: p_home()[:3, 0], env),
+    "3.1.2 example angles": not_checkable(),
     "3.1.2 example equation": example_equation,
     "3.1.2 example K": expect(lambda: at_example(Ke()), env),
     "3.1.2 example p homogeneous": expect(lambda: p_home(), env),
@@ -429,15 +377,13 @@ CHECKS = {
     "3.1.3 example K": expect(lambda: at_example(Kl()), env),
     "3.1.3 example p in R6": example_p_r6,
     "3.1.3 example p'": expect(p_final, env),
-    "3.1.5 point in R1": expect(lambda: (kin.home_pose(model()) * sp.Matrix([*XYZ, 1]))[:3, 0], env,
-                                note="the point (x, y, z) of R6 in R0 at theta = 0"),
-    "3.1.5 C": expect(tip, env, note="KL (x, y, z, 1) equals the product-of-exponentials image of the point"),
-    "3.1.5 D": expect(tip, env, note="Ke applied to the point's home coordinates equals the product-of-exponentials image"),
+    "3.1.5 point in R1": expect(lambda: (kin.home_pose(model()) * sp.Matrix([*XYZ, 1]))[:3, 0], env),
+    "3.1.5 C": expect(tip, env),
+    "3.1.5 D": expect(tip, env),
     "3.1.5 (C = D)": c_equals_d,
     "3.1.5 C - D": identity(lambda: {**env(), "C": Kl() * sp.Matrix([*XYZ, 1]),
                                      "D": Ke() * sp.Matrix([XYZ[0] + symbol("D3"), XYZ[1],
-                                                            symbol("L2") + symbol("D4") + XYZ[2], 1])},
-                            note="proven for all angles: KL = Ke Trans(D3, 0, L2 + D4); d3 drops out"),
+                                                            symbol("L2") + symbol("D4") + XYZ[2], 1])}),
     "3.1.5 result P": expect(lambda: p_final()[:3, 0], env),
     "3.1.5 result P Ke": expect(lambda: (at_example(Ke()) * p_home())[:3, 0], env),
     "3.1.5 R(theta)": rotation_parts,

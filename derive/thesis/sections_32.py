@@ -189,8 +189,7 @@ def _screw_exponentials() -> tuple[sp.Matrix, sp.Matrix]:
 def _check_S(entry):
     w, v, _ = _screw()
     ours = spatial.twist(w, v)
-    return verdict_of(compare(printed_value(entry, _screw_env()), ours), ours, match_note=(
-        "The thesis orders a twist as (angular part, linear part), as derive.algebra.spatial does."))
+    return verdict_of(compare(printed_value(entry, _screw_env()), ours), ours)
 
 
 def _check_exponent(entry):
@@ -198,10 +197,7 @@ def _check_exponent(entry):
     X = printed_value(entry, _screw_env())
     ours = _hat(spatial.twist(w, v))
     _screw_exponentials()  # proves that exp_twist is exp([S] q)
-    return verdict_of(compare(X, ours), ours, match_note=(
-        "The printed matrix is [S], the se(3) form of S = (w_S, v_S); e^{S q} = exp([S] q) is "
-        "derive.algebra.geometry.exp_twist(w_S, v_S, q), which solves dE/dq = E [S] with E(0) = I "
-        "(proved for a general unit axis w_S and a general v_S)."))
+    return verdict_of(compare(X, ours), ours)
 
 
 def _check_exp_blocks(entry):
@@ -209,10 +205,7 @@ def _check_exp_blocks(entry):
     E, _ = _screw_exponentials()
     env = {**_screw_env(), "b": E[:3, 3]}  # b: the translation, printed in the next formula
     printed = printed_value(entry, env, _functions(known=((w, q),)))
-    return verdict_of(compare(printed, E), E, match_note=(
-        "e^{S q} has the block form [[exp([w_S] q), b], [0, 1]]: derive.algebra.geometry.exp_twist, "
-        "proved to solve dE/dq = E [S], E(0) = I, has exp([w_S] q) (which solves dR/dq = R [w_S], "
-        "R(0) = I) as its rotation; b is the translation of the next formula."))
+    return verdict_of(compare(printed, E), E)
 
 
 def _check_rodrigues(entry):
@@ -221,9 +214,7 @@ def _check_rodrigues(entry):
     _, rhs = printed_value(entry, _screw_env(), _functions(known=((w, q),)))
     if not _is_exponential(rhs, geo.skew(w), q):
         raise AssertionError("Rodrigues' formula failed the exponential test")
-    return verdict_of(compare(rhs, R), R, match_note=(
-        "Rodrigues' formula for a unit axis: it solves dR/dq = R [w_S], R(0) = I (proved for a "
-        "general unit axis), and equals derive.algebra.geometry.exp_rotation."))
+    return verdict_of(compare(rhs, R), R)
 
 
 def _check_b(entry):
@@ -239,17 +230,7 @@ def _check_b(entry):
     grouped = evaluate(f"({rhs[:-len(tail)]}){tail}", _screw_env())
     if not compare(grouped, E[:3, 3]).equal:
         raise AssertionError("b with the parentheses restored disagrees with exp_twist")
-    return Verdict(
-        "mismatch", E[:3, 3], "missing parentheses: (q I + (1 - cos q)[w_S] + (q - sin q)[w_S]^2) v_S",
-        "The thesis prints b = qI + (1 - cos q)[w_S] + (q - sin q)[w_S]^2 v_S, which adds two "
-        "3x3 matrices to a 3-vector and is not well-formed. Parentheses are missing around the "
-        "three matrix terms: b = (qI + (1 - cos q)[w_S] + (q - sin q)[w_S]^2) v_S. With them "
-        "restored the formula equals the translation of derive.algebra.geometry.exp_twist(w_S, v_S, q), "
-        "whose matrix [[exp([w_S] q), b], [0, 1]] solves dE/dq = E [S], E(0) = I, i.e. is "
-        "exp([S] q) (proved for a general unit axis w_S and a general v_S).",
-        "A typesetting slip with no effect on the example: both joints are revolute (v_S = 0), "
-        "so b = 0 and T_{0,1}, T_{1,2} are unaffected.",
-        "claim")
+    return Verdict("mismatch", E[:3, 3], method="claim")
 
 
 # --- Ad, ad and the spatial inertia from their definitions -------------------------------
@@ -260,9 +241,7 @@ def _check_Ad(entry):
     G = geo.homogeneous(R, b)
     ours = _operator_matrix(lambda h: G * h * geo.inverse_transform(G))
     printed = printed_value(entry, {"R": R, "b": b})
-    return verdict_of(compare(printed, ours), ours, match_note=(
-        "Ad_g for g = (R, b), derived from its definition [Ad_g V] = g [V] g^-1 (2.3.1 (1)) for a "
-        "general rotation R and translation b."))
+    return verdict_of(compare(printed, ours), ours)
 
 
 def _twist_h() -> tuple[sp.Matrix, sp.Matrix]:
@@ -281,18 +260,14 @@ def _check_ad(entry):
     w, v = _twist_h()
     ours = _ad_by_commutator()
     printed = printed_value(entry, {"omega_h": w, "v_h": v})
-    return verdict_of(compare(printed, ours), ours, match_note=(
-        "ad_h derived from its definition ad_h(x) = [h] [x] - [x] [h] (2.3.1 (5)) for a general "
-        "h = (w_h, v_h)."))
+    return verdict_of(compare(printed, ours), ours)
 
 
 def _check_adstar(entry):
     w, v = _twist_h()
     ours = _ad_by_commutator().T
     printed = printed_value(entry, {"omega_h": w, "v_h": v})
-    return verdict_of(compare(printed, ours), ours, match_note=(
-        "ad*_h is the dual of ad_h under the pairing of wrenches and twists, the transpose of the "
-        "matrix of ad_h derived from the commutator in se(3)."))
+    return verdict_of(compare(printed, ours), ours)
 
 
 def _check_J(entry):
@@ -307,10 +282,7 @@ def _check_J(entry):
     energy = m * vc.dot(vc) / 2 + (w.T * Ic * w)[0] / 2
     ours = sp.hessian(energy, list(V))
     printed = printed_value(entry, {"I": Ic, "m": m, "r": r})
-    return verdict_of(compare(printed, ours), ours, match_note=(
-        "J is the Hessian in V = (w, v) of the kinetic energy m |v + w x r|^2 / 2 + w^T I w / 2 of "
-        "a body with mass m, centroidal inertia I and centre of mass at r in the frame, so "
-        "V^T J V / 2 is its kinetic energy (r read as the position of the centre of mass)."))
+    return verdict_of(compare(printed, ours), ours)
 
 
 def _check_duals(entry):
@@ -326,16 +298,14 @@ def _check_duals(entry):
         raise AssertionError("derive.algebra.spatial's dual operators are not the duals")
     ours = sp.Matrix.vstack(spatial.Ad(G_inv).T, spatial.ad(V).T)
     mine = sp.Matrix.vstack(spatial.Ad_star(G_inv), spatial.ad_star(V))
-    return verdict_of(compare(mine, ours), ours, match_note=(
-        "With the pairing <F, V> = F^T V of wrenches and twists, the dual operators, defined by "
-        "<op* F, x> = <F, op x>, have the transposed matrices (checked for a general transform "
-        "and twist)."))
+    return verdict_of(compare(mine, ours), ours)
 
 
 # --- 3.2.1 on the arm -----------------------------------------------------------------
 
-def _ne_expect(derived, note="", explanation="", consequence="", env=None):
-    return expect(derived, env or _env, _functions(), explanation, consequence, note=note)
+def _ne_expect(derived, env=None):
+    """Check: the printed value, read with the recursion's names (``_env``), equals ``derived()``."""
+    return expect(derived, env or _env, _functions())
 
 
 def _S(i: int) -> sp.Matrix:
@@ -359,21 +329,15 @@ def _check_T02(entry):
     if not compare(effector[:3, 3], tip).equal or compare(effector[:3, 3], frame2[:3, 3]).equal:
         raise AssertionError("the end effector was expected at (L1 c1 + L2 c12, L1 s1 + L2 s12, 0), "
                              "away from the origin of frame 2")
-    return _ne_expect(lambda: kinematics.dh_fk(m), (
-        "T_{0,2} is the pose of frame 2, equal to the product of the modified DH matrices "
-        "(derive.kinematics.dh_fk) and to derive.kinematics.frames()[1].  Remark: the text calls "
-        "T_{0,2} the position of the end effector ('la position de l'outil terminal'), while "
-        "T_{0,2} is the pose of frame 2, whose origin is the elbow (joint 2, at L1 along link 1); "
-        "the end effector, at L2 along link 2, is T_{0,2} (L2, 0, 0, 1)^T = (L1 c1 + L2 c12, "
-        "L1 s1 + L2 s12, 0, 1)^T, the translation of derive.kinematics.fk = frames()[1] * tool."))(entry)
+    return _ne_expect(lambda: kinematics.dh_fk(m))(entry)
 
 
-def _check_joint_part(part: slice, note: str):
+def _check_joint_part(part: slice):
     """A part of the joint screw (w_S, v_S or all of S): the same for both joints of the model."""
     def check(entry):
         value = printed_value(entry, _env())
         both = sp.Matrix.vstack(_S(1)[part, 0], _S(2)[part, 0])
-        return verdict_of(compare(sp.Matrix.vstack(value, value), both), _S(1)[part, 0], match_note=note)
+        return verdict_of(compare(sp.Matrix.vstack(value, value), both), _S(1)[part, 0])
     return check
 
 
@@ -382,10 +346,7 @@ def _check_skew_S(i: int):
         ours = geo.skew(_S(i)[:3, 0])
         # the 4x4 [S_i] is [[ours, 0], [0, 0]] since v_S = 0
         assert _hat(_S(i))[:3, 3] == sp.zeros(3, 1) and _hat(_S(i))[:3, :3] == ours
-        return verdict_of(compare(printed_value(entry, _env()), ours), ours, match_note=(
-            f"The printed 3x3 matrix is [w_S{i}], the rotation block of the 4x4 se(3) matrix "
-            f"[S{i}], whose other entries vanish because v_S = 0; the thesis calls it the "
-            "antisymmetric form of S."))
+        return verdict_of(compare(printed_value(entry, _env()), ours), ours)
     return check
 
 
@@ -394,8 +355,7 @@ def _check_V0(entry):
     T00 = sp.eye(4)
     ours = _vee(geo.inverse_transform(T00) * T00.diff(symbol("t")))
     _, rhs = printed_value(entry, _env())
-    return verdict_of(compare(rhs * sp.ones(6, 1), ours), ours, match_note=(
-        "The base is fixed, so its twist is zero; derive.dynamics.newton_euler starts the recursion from V_0 = 0."))
+    return verdict_of(compare(rhs * sp.ones(6, 1), ours), ours)
 
 
 def _check_F3(entry):
@@ -404,30 +364,14 @@ def _check_F3(entry):
     with_load = rnea(_model(), f_ext=ours).tau
     if not compare(with_load, _ne().tau).equal:
         raise AssertionError("a zero end-effector wrench changed the torques")
-    return verdict_of(compare(rhs * sp.ones(6, 1), ours), ours, match_note=(
-        "No wrench on the end effector: derive.dynamics.newton_euler's default (f_ext = 0), used for every "
-        "torque below."))
+    return verdict_of(compare(rhs * sp.ones(6, 1), ours), ours)
 
 
 def _check_F1_components(entry):
     ne = _ne()
     env = {**_env(), "tau1": ne.tau[0], "f1x": ne.F[0][3], "f1y": ne.F[0][4]}
-    return verdict_of(compare(printed_value(entry, env), ne.F[0]), ne.F[0], match_note=(
-        "F1, the wrench of the base on link 1 in frame 1, has only the moment about z (tau1 = "
-        "S1^T F1) and the force components f1x, f1y along x1, y1 (derive.dynamics.newton_euler)."))
+    return verdict_of(compare(printed_value(entry, env), ne.F[0]), ne.F[0])
 
-
-F2_EXPLANATION = (
-    "The force component along x2 of F2 (the wrench of link 1 on link 2, in frame 2) is printed "
-    "m2 (L1 s2 eps1 + g s12) - m2 a2 (omega1 + omega2)^2; the correct value, from derive.dynamics.newton_euler "
-    "(F2 = J2 Vdot2 - ad*_{V2}(J2 V2)), is m2 (L1 s2 eps1 - L1 c2 omega1^2 + g s12) - m2 a2 "
-    "(omega1 + omega2)^2. The printed form misses -m2 L1 c2 omega1^2, the x2 component of the "
-    "centripetal acceleration L1 omega1^2 of the origin of frame 2 (J2 Vdot2 gives + m2 L1 c2 "
-    "omega1 omega2 and the ad* term - m2 L1 c2 omega1 (omega1 + omega2)).")
-F2_CONSEQUENCE = (
-    "A slip in the printed force only: tau2 = S2^T F2 uses the third component, which is "
-    "correct, and the tau1, f1x, f1y printed afterwards are the correct ones (they follow from "
-    "the correct F2, not from the printed one).")
 
 
 def _check_F1_def(entry):
@@ -437,16 +381,7 @@ def _check_F1_def(entry):
     _, rhs = printed_value(entry, {**_env(), "F2": F2}, _functions())
     ours = ne.F[0] + X_star * (F2 - ne.F[1])  # derive.dynamics.newton_euler's F1 if link 2 exerted the wrench F2
     difference = (rhs - ours).applyfunc(reduce_trig)
-    return verdict_of(compare(difference, sp.zeros(6, 1)), ours, (
-        "The thesis prints F1 = Ad*_{T_{1,2}}(F2) + J1 Vdot1 - ad*_{V1}(J1 V1). With the thesis's "
-        "definition of the dual operator (2.3.1 (4): the matrix of Ad*_G is (Ad_G)^T) the wrench "
-        "of link 2 is carried from frame 2 into frame 1 by Ad*_{T_{1,2}^-1} = (Ad_{T_{1,2}^-1})^T, "
-        "as the thesis itself writes in 3.2.1 (Ad*_{T_{i,i+1}^-1}) and uses for F2; Ad*_{T_{1,2}} "
-        "is a different matrix. The inverse is missing (the algorithm of 2.3.2 prints the same "
-        "Ad*_{T_{i,i+1}}). The difference shown is for a general wrench F2 = (F2_0, ..., F2_5) "
-        "against derive.dynamics.newton_euler's step."),
-        "A notational slip: the matrix printed next under the label Ad*_{T_{1,2}} is in fact "
-        "Ad*_{T_{1,2}^-1} = (Ad_{T_{1,2}^-1})^T, and the resulting tau1, f1x, f1y are correct.")
+    return verdict_of(compare(difference, sp.zeros(6, 1)), ours)
 
 
 # --- 3.2.2: energies and Lagrange's equations ------------------------------------------
@@ -523,10 +458,7 @@ def _check_T_general(entry):
         printed.append(rhs)
         ours.append(_kinetic(i))
     ours = sp.Matrix(ours)
-    return verdict_of(compare(sp.Matrix(printed), ours), ours, match_note=(
-        "Koenig's theorem for a link moving in the plane: with v_Gi obtained by differentiating "
-        "the position of the centre of mass and w_i the rate of its rotation about z, the formula "
-        "gives the kinetic energy V_i^T J_i V_i / 2 of derive.dynamics.newton_euler's twist for both links."))
+    return verdict_of(compare(sp.Matrix(printed), ours), ours)
 
 
 def _check_vG2_derivative(entry):
@@ -545,17 +477,7 @@ def _check_vG2_derivative(entry):
     if at_point == 0:
         raise AssertionError("the squared acceleration of G2 was expected to differ from the printed expression")
     shown = ", ".join(f"{s} = {v}" for s, v in point.items())
-    return Verdict(
-        "mismatch", "the first time derivative of OG2, v_G2 = d(OG2)/dt",
-        "says the second derivative of OG2; it is the first",
-        "The thesis says that the second derivative of OG2 gives v_G2^T . v_G2. The printed "
-        "expression is the squared norm of the first time derivative of OG2, the velocity v_G2 of "
-        "G2 (proved: differentiating the printed OG2 along the motion gives exactly the printed "
-        "v_G2^T . v_G2). The second derivative is the acceleration of G2, whose squared norm involves "
-        f"eps1, eps2 and is not the printed expression: it exceeds it by {at_point} at {shown}, "
-        "where the printed expression is 0.",
-        "Wording only: the printed v_G2^T . v_G2 is correct, and so are T2 and the torques.",
-        "claim", category="text")
+    return Verdict("mismatch", method="claim", category="text", values={"excess": at_point, "point": shown})
 
 
 def _energy_env() -> dict:
@@ -598,18 +520,7 @@ def _check_lagrange_equation(entry):
         lhs.append(left)
         rhs.append(right)
     lhs, rhs = sp.Matrix(lhs), sp.Matrix(rhs)
-    return verdict_of(compare(lhs, rhs), _ne().tau, explanation=(
-        "Read with L = T - U of derive.dynamics.lagrange (energies from the link velocities), d/dt the "
-        "derivative along the motion and the partials in q_k = theta_k, qdot_k = omega_k, the "
-        "printed left-hand side for k = 1, 2 is not the joint torque tau_k of derive.dynamics.newton_euler "
-        "(derive.dynamics.tau), which is the generalised force Q_k of the joint angle."),
-        consequence="The torques printed at the end of 3.2.2 follow from the correct equation.",
-        match_note=(
-            "The printed equation, evaluated with L = T - U of derive.dynamics.lagrange (energies from "
-            "the link velocities, no recursion), d/dt the total time derivative along the motion "
-            "(chain rule theta_k -> omega_k -> epsilon_k) and the partials in q_k = theta_k, "
-            "qdot_k = omega_k, gives for k = 1, 2 exactly the joint torques tau_k of derive.dynamics.newton_euler "
-            "(derive.dynamics.tau), the right-hand side Q_k = tau_k."))
+    return verdict_of(compare(lhs, rhs), _ne().tau)
 
 
 def _check_Q(entry):
@@ -622,16 +533,7 @@ def _check_Q(entry):
         lhs.append(left)
         rhs.append(right)
     lhs, rhs = sp.Matrix(lhs), sp.Matrix(rhs)
-    return verdict_of(compare(lhs, rhs), _ne().tau, explanation=(
-        "With Q_k the generalised force of Lagrange's equations (derive.dynamics.lagrange, M q'' + C q' + G "
-        "from the energies) and tau_k the torque S_k^T F_k of joint k (derive.dynamics.newton_euler), the printed "
-        "relation does not hold for k = 1, 2: the generalised force of a revolute joint's angle "
-        "is the joint torque itself."),
-        consequence="The torques of 3.2.2 are the joint torques of 3.2.1.",
-        match_note=(
-            "The generalised force of a revolute joint's angle is the joint torque: Q_k, the "
-            "generalised force of derive.dynamics.lagrange (M q'' + C q' + G from the energies), equals "
-            "tau_k = S_k^T F_k of derive.dynamics.newton_euler for k = 1, 2."))
+    return verdict_of(compare(lhs, rhs), _ne().tau)
 
 
 def _lagrange_tau(i: int):
@@ -658,22 +560,15 @@ def _check_naming(entry):
         raise NotationError(f"{entry['lhs']!r} is not the rate of a joint of the model")
     k = m.qd.index(lhs) + 1
     cmp = compare(rhs, lhs)
+    values = {"k": k, "angle": m.q[k - 1], "rate": m.qd[k - 1], "angles": ", ".join(map(str, m.q)),
+              "rates": ", ".join(map(str, m.qd))}
     if cmp.equal:
-        return Verdict("match", lhs, explanation=(
-            f"A naming convention, as in the model thesis_planar2: the rate of q{k} = "
-            f"{m.q[k - 1]} is called {m.qd[k - 1]} (derive.models.loader.load('thesis_planar2').qd), "
-            f"and the printed names denote it."), method="model")
-    return verdict_of(cmp, lhs, explanation=(
-        f"The printed names do not agree with the model thesis_planar2, in which the rate of "
-        f"q{k} = {m.q[k - 1]} is {m.qd[k - 1]} (the rates of {', '.join(map(str, m.q))} are "
-        f"{', '.join(map(str, m.qd))})."),
-        consequence="A naming slip only.")
+        return Verdict("match", lhs, method="model", values=values)
+    return verdict_of(cmp, lhs, values)
 
 
 # --- the checks ------------------------------------------------------------------------
 
-_MODEL_Q = ("The generalised coordinates are the joint angles of the model, with rates omega_k "
-            "(theta_kdot = omega_k).")
 
 CHECKS = {
     # e^{Sq} and the general formulas
@@ -682,122 +577,79 @@ CHECKS = {
     "3.2.1 e^{Sq}": claim(_check_exp_blocks),
     "3.2.1 exp([omega]q)": claim(_check_rodrigues),
     "3.2.1 b": claim(_check_b),
-    "3.2.1 v_S": claim(_check_joint_part(
-        slice(3, 6), "Both joints are revolute: v_S = 0 in derive.dynamics.newton_euler's joint screws.")),
-    "3.2.1 omega_S": claim(_check_joint_part(
-        slice(0, 3), "Both joints turn about their z axis (model thesis_planar2).")),
-    "3.2.1 S_i": claim(_check_joint_part(slice(0, 6), "S_1 = S_2 = (0, 0, 1, 0, 0, 0) in derive.dynamics.newton_euler.")),
+    "3.2.1 v_S": claim(_check_joint_part(slice(3, 6))),
+    "3.2.1 omega_S": claim(_check_joint_part(slice(0, 3))),
+    "3.2.1 S_i": claim(_check_joint_part(slice(0, 6))),
     "3.2.1 S1": _ne_expect(lambda: _S(1)),
     "3.2.1 [S1]": claim(_check_skew_S(1)),
     "3.2.1 S2": _ne_expect(lambda: _S(2)),
     "3.2.1 [S2]": claim(_check_skew_S(2)),
     # transforms
-    "3.2.1 T_{0,1} def": _ne_expect(lambda: _ne().T[0],
-                                    "T_{0,1} = M_1 e^{S_1 theta_1}, as derive.dynamics.newton_euler builds it."),
-    "3.2.1 M1": _ne_expect(lambda: sp.Matrix(_model().joints[0].local.home),
-                           "M_i is the home pose of frame i in frame i - 1."),
+    "3.2.1 T_{0,1} def": _ne_expect(lambda: _ne().T[0]),
+    "3.2.1 M1": _ne_expect(lambda: sp.Matrix(_model().joints[0].local.home)),
     "3.2.1 T_{0,1}": _ne_expect(lambda: _ne().T[0]),
-    "3.2.1 T_{1,2} def": _ne_expect(
-        lambda: _ne().T[1],
-        explanation=(
-            "The thesis prints T_{1,2} = M_2 e^{S_2 L_1}. The exponent of the joint screw is the "
-            "joint variable, as in T_{0,1} = M_1 e^{S_1 theta_1}: T_{1,2} = M_2 e^{S_2 theta_2} "
-            "(derive.dynamics.newton_euler). As printed it would be a constant rotation by the angle L_1."),
-        consequence=(
-            "A typo: the T_{1,2} matrix printed next, and everything after it, uses theta_2.")),
-    "3.2.1 M2": _ne_expect(lambda: sp.Matrix(_model().joints[1].local.home),
-                           "Frame 2 sits at L1 along x1 at home."),
+    "3.2.1 T_{1,2} def": _ne_expect(lambda: _ne().T[1]),
+    "3.2.1 M2": _ne_expect(lambda: sp.Matrix(_model().joints[1].local.home)),
     "3.2.1 T_{1,2}": _ne_expect(lambda: _ne().T[1]),
     "3.2.1 T_{0,2}": claim(_check_T02),
     # outward recursion
     "3.2.1 Ad_g": claim(_check_Ad),
-    "3.2.1 V1 def": _ne_expect(lambda: _ne().V[0], "The outward step of derive.dynamics.newton_euler."),
+    "3.2.1 V1 def": _ne_expect(lambda: _ne().V[0]),
     "3.2.1 V1": _ne_expect(lambda: _ne().V[0]),
-    "3.2.1 V2 def": _ne_expect(lambda: _ne().V[1], "The outward step of derive.dynamics.newton_euler."),
-    "3.2.1 V2": _ne_expect(lambda: _ne().V[1], "The twist of link 2 in frame 2."),
+    "3.2.1 V2 def": _ne_expect(lambda: _ne().V[1]),
+    "3.2.1 V2": _ne_expect(lambda: _ne().V[1]),
     "3.2.1 ad_h": claim(_check_ad),
-    "3.2.1 a1 def": _ne_expect(lambda: _ne().a[0], (
-        "derive.dynamics.newton_euler writes a_i = -ad_{S_i qdot_i}(V_i); with V_i = Ad_{T^-1}(V_{i-1}) + S_i qdot_i "
-        "this is the printed -ad_{S_i qdot_i}(Ad_{T^-1}(V_{i-1})), since ad_S(S) = 0.")),
+    "3.2.1 a1 def": _ne_expect(lambda: _ne().a[0]),
     "3.2.1 V0": claim(_check_V0),
     "3.2.1 a1": _ne_expect(lambda: _ne().a[0]),
-    "3.2.1 V1dot def": _ne_expect(lambda: _ne().Vdot[0], "The outward step of derive.dynamics.newton_euler."),
-    "3.2.1 V0dot": _ne_expect(_V0dot, (
-        "Gravity g along -y is accounted for by accelerating the base upwards by g "
-        "(Vdot_0 = -gravity), as derive.dynamics.newton_euler does.")),
+    "3.2.1 V1dot def": _ne_expect(lambda: _ne().Vdot[0]),
+    "3.2.1 V0dot": _ne_expect(_V0dot),
     "3.2.1 V1dot": _ne_expect(lambda: _ne().Vdot[0]),
     "3.2.1 ad_{S2 theta2dot}": _ne_expect(lambda: spatial.ad(_S(2) * _model().qd[1])),
-    "3.2.1 a2 def": _ne_expect(lambda: _ne().a[1], "The acceleration term of derive.dynamics.newton_euler."),
+    "3.2.1 a2 def": _ne_expect(lambda: _ne().a[1]),
     "3.2.1 a2": _ne_expect(lambda: _ne().a[1]),
-    "3.2.1 V2dot def": _ne_expect(lambda: _ne().Vdot[1], "The outward step of derive.dynamics.newton_euler."),
+    "3.2.1 V2dot def": _ne_expect(lambda: _ne().Vdot[1]),
     "3.2.1 V2dot": _ne_expect(lambda: _ne().Vdot[1]),
     # inward recursion
     "3.2.1 J": claim(_check_J),
     "3.2.1 dual operators": claim(_check_duals),
-    "3.2.1 J1": _ne_expect(lambda: _J(1), (
-        "r = (a1, 0, 0) and the centroidal inertia diag(0, 0, Izz1): only Izz matters in the "
-        "plane, and the model takes the same.")),
-    "3.2.1 J2": _ne_expect(lambda: _J(2), "r = (a2, 0, 0), centroidal inertia diag(0, 0, Izz2)."),
-    "3.2.1 F2 def": _ne_expect(lambda: _ne().F[1], (
-        "The inward step of derive.dynamics.newton_euler; the first term vanishes since F3 = 0 (frame 3 is taken "
-        "as the tool frame).")),
+    "3.2.1 J1": _ne_expect(lambda: _J(1)),
+    "3.2.1 J2": _ne_expect(lambda: _J(2)),
+    "3.2.1 F2 def": _ne_expect(lambda: _ne().F[1]),
     "3.2.1 F3": claim(_check_F3),
     "3.2.1 ad*_h": claim(_check_adstar),
-    "3.2.1 ad*_{V2}": _ne_expect(
-        lambda: spatial.ad_star(_ne().V[1]),
-        explanation=(
-            "Entry (5,5) of ad*_{V2} is printed m2. ad*_{V2} = (ad_{V2})^T = [[[w]^T, [v]^T], "
-            "[0, [w]^T]] with w = (0, 0, omega1 + omega2), and the (5,5) entry is the (2,2) entry "
-            "of [w]^T, which is 0 (derive.algebra.spatial.ad_star of the twist V2 of derive.dynamics.newton_euler)."),
-        consequence=(
-            "A typo: the F2 printed next does not contain it (its y component agrees with the "
-            "correct one).")),
-    "3.2.1 F2": _ne_expect(lambda: _ne().F[1], explanation=F2_EXPLANATION, consequence=F2_CONSEQUENCE),
-    "3.2.1 tau2 def": _ne_expect(lambda: _ne().tau[1], "tau_2 = S_2^T F_2 in derive.dynamics.newton_euler."),
-    "3.2.1 tau2 after F2": _ne_expect(lambda: _ne().tau[1], "Equal to derive.dynamics.newton_euler and derive.dynamics.lagrange."),
+    "3.2.1 ad*_{V2}": _ne_expect(lambda: spatial.ad_star(_ne().V[1])),
+    "3.2.1 F2": _ne_expect(lambda: _ne().F[1]),
+    "3.2.1 tau2 def": _ne_expect(lambda: _ne().tau[1]),
+    "3.2.1 tau2 after F2": _ne_expect(lambda: _ne().tau[1]),
     "3.2.1 F1 def": claim(_check_F1_def),
-    "3.2.1 Ad*_{T1,2}": _ne_expect(
-        lambda: spatial.Ad_star(geo.inverse_transform(_ne().T[1])),
-        "The printed matrix is Ad*_{T_{1,2}^-1} = (Ad_{T_{1,2}^-1})^T, the map that carries F2 "
-        "into frame 1 in derive.dynamics.newton_euler; its label Ad*_{T_{1,2}} lacks the inverse, the slip noted "
-        "at '3.2.1 F1 def'."),
+    "3.2.1 Ad*_{T1,2}": _ne_expect(lambda: spatial.Ad_star(geo.inverse_transform(_ne().T[1]))),
     "3.2.1 ad*_{V1}": _ne_expect(lambda: spatial.ad_star(_ne().V[0])),
     "3.2.1 F1": claim(_check_F1_components),
-    "tau1": _ne_expect(lambda: _ne().tau[0], "Equal to derive.dynamics.newton_euler and derive.dynamics.lagrange."),
-    "f1x": _ne_expect(lambda: _ne().F[0][3], (
-        "The force of the base on link 1 along x1 (frame 1, x along link 1).")),
-    "f1y": _ne_expect(lambda: _ne().F[0][4], "The force of the base on link 1 along y1 (frame 1)."),
-    "tau2": _ne_expect(lambda: _ne().tau[1], "Equal to derive.dynamics.newton_euler and derive.dynamics.lagrange."),
-    "f2x": _ne_expect(lambda: _ne().F[1][3], explanation=(
-        "f2x, the force of link 1 on link 2 along x2 (frame 2), is printed m2 (L1 s2 eps1 + g s12) "
-        "- m2 a2 (omega1 + omega2)^2; derive.dynamics.newton_euler gives m2 (L1 s2 eps1 - L1 c2 omega1^2 + g s12) - "
-        "m2 a2 (omega1 + omega2)^2. The term -m2 L1 c2 omega1^2 (the x2 component of the "
-        "centripetal acceleration of the origin of frame 2) is missing, as in the printed F2."),
-        consequence=F2_CONSEQUENCE),
-    "f2y": _ne_expect(lambda: _ne().F[1][4], "The force of link 1 on link 2 along y2 (frame 2)."),
+    "tau1": _ne_expect(lambda: _ne().tau[0]),
+    "f1x": _ne_expect(lambda: _ne().F[0][3]),
+    "f1y": _ne_expect(lambda: _ne().F[0][4]),
+    "tau2": _ne_expect(lambda: _ne().tau[1]),
+    "f2x": _ne_expect(lambda: _ne().F[1][3]),
+    "f2y": _ne_expect(lambda: _ne().F[1][4]),
     # 3.2.2
-    "3.2.2 q1": _ne_expect(lambda: _model().q[0], _MODEL_Q),
+    "3.2.2 q1": _ne_expect(lambda: _model().q[0]),
     "3.2.2 q1dot": claim(_check_naming),
     "3.2.2 theta1dot": claim(_check_naming),
-    "3.2.2 q2": _ne_expect(lambda: _model().q[1], _MODEL_Q),
+    "3.2.2 q2": _ne_expect(lambda: _model().q[1]),
     "3.2.2 q2dot": claim(_check_naming),
     "3.2.2 theta2dot": claim(_check_naming),
     "3.2.2 Q_k": claim(_check_Q),
     "3.2.2 Lagrange equation": claim(_check_lagrange_equation),
     "3.2.2 T_i": claim(_check_T_general),
-    "3.2.2 T1": _ne_expect(lambda: _kinetic(1), (
-        "The kinetic energy of link 1 (V_1^T J_1 V_1 / 2, derive.dynamics.newton_euler's twist); the left side "
-        "T_i is T_1, with i = 1.")),
-    "3.2.2 OG2": _ne_expect(lambda: _com(2)[:2, 0], "The centre of mass of link 2 in the base frame."),
+    "3.2.2 T1": _ne_expect(lambda: _kinetic(1)),
+    "3.2.2 OG2": _ne_expect(lambda: _com(2)[:2, 0]),
     "3.2.2 vG2 derivative": claim(_check_vG2_derivative),
-    "3.2.2 v_G2^T v_G2": _ne_expect(lambda: _rates(_com(2)).dot(_rates(_com(2))), (
-        "The squared speed of G2, from differentiating its position."), env=_energy_env),
-    "3.2.2 T2": _ne_expect(lambda: _kinetic(2), (
-        "The kinetic energy of link 2 (V_2^T J_2 V_2 / 2, derive.dynamics.newton_euler's twist).")),
-    "3.2.2 U1": _ne_expect(lambda: _potential(1), "-m1 g^T p_G1 with gravity g along -y."),
-    "3.2.2 U2": _ne_expect(lambda: _potential(2), "-m2 g^T p_G2 with gravity g along -y."),
-    "3.2.2 L": _ne_expect(lambda: _lagrangian().T - _lagrangian().U, (
-        "T1 + T2 - U1 - U2 (per-link energies) equals T - U of derive.dynamics.lagrange."), env=_energy_env),
-    "3.2.2 tau1": _ne_expect(_lagrange_tau(1), "derive.dynamics.lagrange, which equals derive.dynamics.newton_euler exactly."),
-    "3.2.2 tau2": _ne_expect(_lagrange_tau(2), "derive.dynamics.lagrange, which equals derive.dynamics.newton_euler exactly."),
+    "3.2.2 v_G2^T v_G2": _ne_expect(lambda: _rates(_com(2)).dot(_rates(_com(2))), env=_energy_env),
+    "3.2.2 T2": _ne_expect(lambda: _kinetic(2)),
+    "3.2.2 U1": _ne_expect(lambda: _potential(1)),
+    "3.2.2 U2": _ne_expect(lambda: _potential(2)),
+    "3.2.2 L": _ne_expect(lambda: _lagrangian().T - _lagrangian().U, env=_energy_env),
+    "3.2.2 tau1": _ne_expect(_lagrange_tau(1)),
+    "3.2.2 tau2": _ne_expect(_lagrange_tau(2)),
 }
