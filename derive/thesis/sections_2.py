@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import re
 from functools import cache, reduce
+from pathlib import Path
 
 import sympy as sp
 
@@ -39,6 +40,7 @@ from derive.thesis import prose
 from derive.thesis.check import Check, Verdict, claim, entry_by_id, expect, identity, printed_value, verdict_of
 
 PROSE = prose.load(__name__)
+MODELS = Path(__file__).resolve().parent / "models"  # the chains these checks build, as model files
 
 S = symbol
 PI = sp.pi
@@ -107,34 +109,11 @@ def env_211() -> dict:
             "w": sp.Matrix([sp.sin(theta), 0, sp.cos(theta)])}
 
 
-WRIST = """
-id = "wrist3r"
-title = "3-R spherical wrist of thesis 2.1.1"
-[[joints]]
-name = "J1"
-type = "revolute"
-q = "theta1"
-base = { axis = [0, 0, 1], point = [0, 0, 0] }
-local = { axis = [0, 0, 1] }
-[[joints]]
-name = "J2"
-type = "revolute"
-q = "theta2"
-base = { axis = [0, 1, 0], point = [0, 0, 0] }
-local = { axis = [0, 1, 0] }
-[[joints]]
-name = "J3"
-type = "revolute"
-q = "theta3"
-base = { axis = [0, 0, 1], point = [0, 0, 0] }
-local = { axis = [0, 0, 1] }
-"""
-
 
 @cache
 def wrist_matrix() -> sp.Matrix:
     """Orientation of the 3-R wrist (axes z, y, z through one point) by the engine's chain product."""
-    model = loader.load_model_text(WRIST, "<thesis 2.1.1 wrist>")
+    model = loader.load_model(MODELS / "wrist3r.toml")
     return sp.Matrix(kinematics.Ke(model))[:3, :3]
 
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import re
 from functools import cache
+from pathlib import Path
 from types import SimpleNamespace
 
 import sympy as sp
@@ -44,6 +45,7 @@ from derive.thesis.check import (Check, Verdict, claim, entry_by_id, load_entrie
                     verdict_of)
 
 PROSE = prose.load(__name__)
+MODELS = Path(__file__).resolve().parent / "models"  # the chains these checks build, as model files
 
 # --- shared values ---------------------------------------------------------------------
 
@@ -182,35 +184,10 @@ def _reference_error(number: int, meant: str) -> Check:
 
 # --- the chains --------------------------------------------------------------------
 
-_SPATIAL_CHAIN = """
-id = "spatial3"
-title = "Spatial 3-joint chain (two crossed revolute axes and a slider)"
-parameters = ["l1", "l2", "m1", "m2", "m3", "c1", "c2", "c3", "Ia", "Ib", "Ic", "g"]
-gravity = [0, 0, "-g"]
-
-[[joints]]
-name = "J1"
-type = "revolute"
-local = { axis = [0, 0, 1], xyz = [0, 0, 0] }
-link = { mass = "m1", com = [0, "c1", 0], inertia = { ixx = "Ib", izz = "Ia" } }
-
-[[joints]]
-name = "J2"
-type = "revolute"
-local = { axis = [1, 0, 0], xyz = [0, "l1", 0] }
-link = { mass = "m2", com = [0, "c2", "c3"], inertia = { ixx = "Ib", iyy = "Ic", izz = "Ia" } }
-
-[[joints]]
-name = "J3"
-type = "prismatic"
-local = { axis = [0, 1, 0], xyz = [0, "l2", 0] }
-link = { mass = "m3", com = ["c1", 0, 0], inertia = { izz = "Ic" } }
-"""
-
-
 @cache
 def _chain():
-    return loader.load_model_text(_SPATIAL_CHAIN, "sections_23:spatial3")
+    """The spatial 3-joint chain of models/spatial3.toml (two crossed revolute axes and a slider)."""
+    return loader.load_model(MODELS / "spatial3.toml")
 
 
 @cache
