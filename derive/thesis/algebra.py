@@ -131,6 +131,7 @@ def as_matrix(value) -> sp.Matrix:
 # --- notation calls ----------------------------------------------------------------
 
 def _vec3(v) -> sp.Matrix:
+    """A 3-vector: the vector part of a quaternion, or a 3x1 / 1x3 matrix as a column."""
     if isinstance(v, Quat):
         return v.vector
     m = sp.Matrix(v) if isinstance(v, sp.MatrixBase) else None
@@ -140,6 +141,7 @@ def _vec3(v) -> sp.Matrix:
 
 
 def _is_vector(v, n: int | None = None) -> bool:
+    """True for a row or column matrix (of length n when given)."""
     return isinstance(v, sp.MatrixBase) and 1 in v.shape and (n is None or len(v) == n)
 
 
@@ -159,6 +161,7 @@ def vec(*items):
 
 
 def quat(s, v):
+    """quat(s, v): the quaternion [s, v] of a scalar and a 3-vector (or a pure quaternion written with units)."""
     if isinstance(v, Quat):  # quat(s, i*nx + ...) with units: the vector part of v
         if v.scalar != 0:
             raise NotationError("quat(s, v) with a quaternion v that has a scalar part")
@@ -167,14 +170,17 @@ def quat(s, v):
 
 
 def qmul(a, b):
+    """qmul(a, b): the Hamilton product a * b."""
     return Quat.of(a) * Quat.of(b)
 
 
 def cross(a, b):
+    """cross(a, b): the cross product of two 3-vectors (or vector parts)."""
     return _vec3(a).cross(_vec3(b))
 
 
 def dot(a, b):
+    """dot(a, b): the Euclidean inner product (of R^4 for quaternions)."""
     if isinstance(a, Quat) or isinstance(b, Quat):
         return quatlib.dot(Quat.of(a).m, Quat.of(b).m)
     a, b = sp.Matrix(a), sp.Matrix(b)
@@ -195,6 +201,7 @@ def skew(v):
 
 
 def transpose(M):
+    """T(M): the transpose (a quaternion as a 1x4 row)."""
     if isinstance(M, Quat):
         return M.m.T
     if isinstance(M, sp.MatrixBase):
@@ -203,6 +210,7 @@ def transpose(M):
 
 
 def inverse(M):
+    """inv(M): the inverse; a unit quaternion's conjugate, a rigid motion's [[R^T, -R^T t], [0, 1]] (exact)."""
     if isinstance(M, Quat):
         if trig_is_zero(quatlib.norm2(M.m) - 1):  # a unit quaternion: the conjugate, no division
             return Quat(quatlib.conj(M.m))
@@ -219,18 +227,22 @@ def inverse(M):
 
 
 def norm(q):
+    """norm(q) = sqrt(dot(q, q))."""
     return sp.sqrt(dot(q, q))
 
 
 def det(M):
+    """det(M): the determinant."""
     return sp.Matrix(M).det()
 
 
 def Q(r):
+    """Q(r) of 2.1.4 (6): the 4x4 matrix of left multiplication, Q(r) q = r * q."""
     return quatlib.Q(Quat.of(r).m)
 
 
 def W(r):
+    """W(r) of 2.1.4 (8): the 4x4 matrix of right multiplication, W(r) q = q * r."""
     return quatlib.W(Quat.of(r).m)
 
 
@@ -244,6 +256,7 @@ def rotation(a, b=None):
 
 
 def translation(axis, d):
+    """t(axis, d): the 4x4 translation by d along axis (arguments in either order)."""
     if _is_vector(d, 3) and not _is_vector(axis):
         axis, d = d, axis
     return geo.translation(list(_vec3(axis) * d))
@@ -300,12 +313,14 @@ def matrix_exp(M):
 
 
 def derivative(f, x):
+    """diff(f, x): the partial derivative (component-wise for a quaternion)."""
     if isinstance(f, Quat):
         return Quat(f.m.diff(x))
     return sp.diff(f, x)
 
 
 def _scalar(fn):
+    """``fn`` refused on matrices and quaternions (cos, sin, ... of scalars only)."""
     def call(*args):
         if any(isinstance(a, (Quat, sp.MatrixBase)) for a in args):
             raise NotationError(f"{fn.__name__} of a matrix or quaternion")
@@ -406,6 +421,7 @@ def _exactly_zero(expr: sp.Expr) -> bool | None:
 
 
 def _numeric_points(free, n: int, seed: int):
+    """n random points for the symbols ``free`` in [-1.7, 1.7], reproducible from ``seed``."""
     rng = random.Random(seed)
     return [{s: rng.uniform(-1.7, 1.7) for s in free} for _ in range(n)]
 

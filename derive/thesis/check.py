@@ -43,6 +43,7 @@ CATEGORIES = ("formula", "text")
 
 @dataclass
 class Verdict:
+    """What a check found for one entry; ``run`` fills its texts from the entry's data table."""
     status: str
     derived: Any = None  # a notation value, or text (None: the entry's ``derived`` text, if any)
     difference: Any = None  # printed - derived (None: the entry's ``difference`` text, if any)
@@ -66,12 +67,14 @@ Check = Callable[[dict], Verdict]
 
 
 def load_entries(path: Path = DATA) -> list[dict]:
+    """The transcribed entries of ``path`` (transcription.toml), in the thesis's order."""
     with Path(path).open("rb") as handle:
         return tomllib.load(handle)["entry"]
 
 
 @cache
 def _entries_by_id() -> dict[str, dict]:
+    """id -> transcribed entry (read once)."""
     return {e["id"]: e for e in load_entries()}
 
 
@@ -264,6 +267,7 @@ def with_prose(key: str, verdict: Verdict, texts: prose_data.Prose | None) -> Ve
 
 @dataclass
 class Result:
+    """A transcribed entry and its verdict."""
     entry: dict
     verdict: Verdict
 

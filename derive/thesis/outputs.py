@@ -95,6 +95,7 @@ def thesis_formula(entry: dict):
 
 
 def record(result: Result) -> dict:
+    """The diff.json object of one result: id, section, status, thesis, derived, method and the verdict's texts."""
     entry, v = result.entry, result.verdict
     out = {"id": entry["id"], "section": entry["section"], "status": v.status,
            "thesis": thesis_formula(entry)}
@@ -115,6 +116,7 @@ def record(result: Result) -> dict:
 
 
 def diff_json(rs=None) -> str:
+    """generated/thesis/diff.json: one record per transcribed entry, in transcription order."""
     rs = results() if rs is None else rs
     return json.dumps([record(r) for r in rs], indent=1, ensure_ascii=False) + "\n"
 
@@ -132,6 +134,7 @@ def summary(rs=None) -> list[tuple[str, int, int, int, int]]:
 
 
 def summary_table(rs=None) -> str:
+    """The per-section counts as a fixed-width text table (the command's summary)."""
     head = f"{'section':<8} {'entries':>7} {'match':>6} {'mismatch':>8} {'not-checkable':>13}"
     lines = [head, "-" * len(head)]
     for section, n, a, b, c in summary(rs):
@@ -142,6 +145,7 @@ def summary_table(rs=None) -> str:
 # --- ERRATA.md -------------------------------------------------------------------------
 
 def _block(value) -> str:
+    """A notation value (text, vector, matrix, table row) as the lines of a code block."""
     if isinstance(value, list):
         if value and isinstance(value[0], list):
             return "\n".join("[" + ", ".join(row) + "]" for row in value)
@@ -152,10 +156,12 @@ def _block(value) -> str:
 
 
 def _point(witness: dict) -> str:
+    """A witness point as 'name = value, ...'."""
     return ", ".join(f"{k} = {x}" for k, x in witness.items())
 
 
 def _words(key: str, **values) -> str:
+    """A fixed piece of ERRATA.md from outputs.toml, filled with ``values``."""
     return WORDS.text("ERRATA.md", key, **values)
 
 
@@ -175,6 +181,7 @@ def _erratum(r: Result) -> list[str]:
 
 
 def errata_md(rs=None) -> str:
+    """generated/thesis/ERRATA.md: the counts, every mismatch (formulas, then text), remarks, the unchecked."""
     rs = results() if rs is None else rs
     wrong = [r for r in rs if r.verdict.status == "mismatch"]
     out = [_words("title"), "", _words("intro"), "",
@@ -200,17 +207,20 @@ REMARK = "Remark: "
 
 
 def _is_remark(note: str) -> bool:
+    """True when a match's note carries a remark (the formula is right, the text imprecise)."""
     return REMARK.strip() in note
 
 
 # --- formulas.txt / formulas.tex --------------------------------------------------------
 
 def _kinematics():
+    """(section, name, matrix) of Ke (3.1.2) and KL (3.1.3) of the PUMA-like arm."""
     from derive.thesis.sections_31 import Ke, Kl
     return [("3.1.2", "Ke", Ke()), ("3.1.3", "KL", Kl())]
 
 
 def _dynamics():
+    """The planar arm and (name, expression) of tau1, tau2 (N m) and the joint forces f_ix, f_iy (N, frame i)."""
     model = load("thesis_planar2")
     rows = [(f"tau{i + 1}", grouped(t, model)) for i, t in enumerate(tau(model, motors=False))]
     for i, F in enumerate(forces(model, motors=False), start=1):
@@ -219,6 +229,7 @@ def _dynamics():
 
 
 def formulas_txt() -> str:
+    """generated/thesis/formulas.txt: our Ke, KL, tau and joint forces in the transcription's syntax."""
     out = [*WORDS.text("formulas.txt", "header").split("\n"), ""]
     for section, name, M in _kinematics():
         out.append(f"## {section}")
@@ -232,6 +243,7 @@ def formulas_txt() -> str:
 
 
 def _latex_names(section: str) -> dict:
+    """LaTeX names C_{1}, s_{12}, ... for the trigonometric abbreviations of a section."""
     names = {}
     for abbreviation in _abbreviations(section).values():
         letter, index = abbreviation.name[0], abbreviation.name[1:]
@@ -240,6 +252,7 @@ def _latex_names(section: str) -> dict:
 
 
 def formulas_tex() -> str:
+    """generated/thesis/formulas.tex: the same formulas as formulas.txt, in LaTeX (amsmath)."""
     out = [*WORDS.text("formulas.tex", "header").split("\n"), ""]
     for section, name, M in _kinematics():
         names = _latex_names(section)
@@ -266,5 +279,6 @@ def formulas_tex() -> str:
 
 
 def products() -> dict[str, str]:
+    """Every generated file of the thesis diff: path under generated/ -> text."""
     return {"thesis/diff.json": diff_json(), "thesis/ERRATA.md": errata_md(),
             "thesis/formulas.txt": formulas_txt(), "thesis/formulas.tex": formulas_tex()}

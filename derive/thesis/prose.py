@@ -55,6 +55,7 @@ def placeholders(text: str, where: str = "text") -> list[tuple[str, str]]:
 
 
 def names_in(text: str, where: str = "text") -> set[str]:
+    """The names of the placeholders of ``text`` (see :func:`placeholders`)."""
     return {name for name, _ in placeholders(text, where)}
 
 
@@ -125,6 +126,7 @@ class Prose:
 
 
 def _strings(table: Any, where: str) -> dict[str, str]:
+    """A table of texts: every value a string, else an error naming ``where``."""
     if not isinstance(table, dict):
         raise ProseError(f"{where}: expected a table of texts")
     for key, value in table.items():

@@ -20,6 +20,9 @@ groups, quaternions, and the direct geometric model.
 * 2.2.1: the printed product of the successive transforms of the thesis's PUMA-like
   arm, and the printed block form of the pose, against the engine's space-frame
   product of exponentials.
+
+The words of the verdicts (notes, errata, remarks) are data: ``sections_2.toml``
+beside this module, filled with the values these checks compute (:mod:`derive.thesis.prose`).
 """
 
 from __future__ import annotations
@@ -60,6 +63,7 @@ def general_rotation() -> sp.Matrix:
 
 
 def symbolic_vector(name: str) -> sp.Matrix:
+    """A general 3-vector (name_x, name_y, name_z) of real symbols."""
     return sp.Matrix([S(f"{name}{c}") for c in "xyz"])
 
 
@@ -97,12 +101,14 @@ def printed_factor(a, b) -> sp.Matrix:
 
 
 def fixed_axis_product(entry: dict) -> Verdict:
+    """2.1.1: the printed product R(Phiz, k) R(Phiy, j) R(Phix, i) of the printed factors against rpy_matrix."""
     printed = evaluate(entry["rhs"], axis_env(), {"R": (printed_factor, 2)}, entry["id"])
     derived = geo.rpy_matrix(S("Phix"), S("Phiy"), S("Phiz"))
     return verdict_of(compare(printed, derived), derived)
 
 
 def env_211() -> dict:
+    """Names of 2.1.1: the axes i, j, k, a general unit axis v, R = R(Phi, v), w = R(theta, j) k."""
     v = unit_vector("v")
     Phi, theta = S("Phi"), S("theta")
     return {**axis_env(), "v": v, "R": geo.rot(v, Phi),
@@ -124,10 +130,12 @@ def wrist_K(*angles):
 
 
 def no_angle_in(interval: sp.Interval, equation: sp.Expr, angle: sp.Symbol) -> bool:
+    """True when ``equation`` = 0 has no solution for ``angle`` in ``interval``."""
     return sp.solveset(equation, angle, interval) == sp.S.EmptySet
 
 
 def rotation_sense(entry: dict) -> Verdict:
+    """2.1.1: R(Phi, k) turns x towards y, R(-Phi, v) = R(Phi, -v), and the printed range of Phi."""
     Phi, v = S("Phi"), unit_vector("v")
     turns_x_to_y = compare(geo.rot_z(Phi) * sp.Matrix([1, 0, 0]),
                            sp.Matrix([sp.cos(Phi), sp.sin(Phi), 0])).equal
@@ -142,6 +150,7 @@ def rotation_sense(entry: dict) -> Verdict:
 
 
 def euler_axes(entry: dict) -> Verdict:
+    """2.1.1: the axes of the printed Euler angles (z, y, z) against their printed names roll, pitch, yaw."""
     phi, theta, psi = S("phi"), S("theta"), S("psi")
     printed = printed_value(entry_by_id("2.1.1 R(phi,theta,psi)"), axis_env())
     axes_ok = compare(printed, zyz(phi, theta, psi)).equal
@@ -151,6 +160,7 @@ def euler_axes(entry: dict) -> Verdict:
 
 
 def euler_ranges(entry: dict) -> Verdict:
+    """2.1.1: the printed ranges of the z-y-z Euler angles against the rotations they must reach."""
     theta = S("theta")
     example = geo.rot((1, 0, 0), PI)  # the half-turn about x, R33 = -1
     cos_theta = zyz(S("phi"), theta, S("psi"))[2, 2]
@@ -184,11 +194,13 @@ def same_matrix_claim(entry: dict, matrix: sp.Matrix, a: sp.Symbol, b: sp.Symbol
 
 
 def gimbal_lock(entry: dict) -> Verdict:
+    """2.1.1: at Phiy = pi/2 the matrix depends on the printed combination of Phix and Phiz alone."""
     Phix, Phiz = S("Phix"), S("Phiz")
     return same_matrix_claim(entry, geo.rpy_matrix(Phix, PI / 2, Phiz), Phix, Phiz)
 
 
 def euler_duplication(entry: dict) -> Verdict:
+    """2.1.1 (3): at theta = 0 the Euler matrix depends on the printed combination of phi and psi alone."""
     phi, psi = S("phi"), S("psi")
     return same_matrix_claim(entry, zyz(phi, 0, psi), phi, psi)
 
@@ -212,6 +224,7 @@ def wrist_euler() -> Check:
 
 
 def general_motion(entry: dict) -> Verdict:
+    """2.1.1 (5): the printed block matrix [[R(theta, v), t], [0, 1]] acting on a point (p, 1)."""
     theta, v, t, p = S("theta"), unit_vector("v"), symbolic_vector("t"), symbolic_vector("p")
     M = printed_value(entry, {**env_211(), "v": v, "t": t})
     moved = M * vec(p, 1)
@@ -222,15 +235,18 @@ def general_motion(entry: dict) -> Verdict:
 # --- 2.1.2 Denavit-Hartenberg ----------------------------------------------------------
 
 def dh_env() -> dict:
+    """The unit axes x, y, z of 2.1.2 (columns of the identity)."""
     e = sp.eye(3)
     return {"x": e[:, 0], "y": e[:, 1], "z": e[:, 2]}
 
 
 def homogeneous_rotation(a, b):
+    """R(a, b) of 2.1.2 (6) as a 4x4 homogeneous rotation (angle and axis in either order)."""
     return geo.homogeneous(rotation(a, b))
 
 
 def dh_matrix() -> sp.Matrix:
+    """The engine's modified (Khalil-Kleinfinger) DH matrix Rx(alpha_j) Tx(d_j) Rz(theta_j) Tz(r_j), 4x4."""
     alpha, d, theta, r = S("alpha_j"), S("d_j"), S("theta_j"), S("r_j")
     return geo.dh_modified(alpha, d, theta, r)
 
@@ -269,6 +285,7 @@ def condition_members(claim_text: str) -> list[str]:
 
 
 def satisfies(members: list[str], Q: sp.Matrix, where: str) -> bool:
+    """True when matrix Q makes every member of the printed condition equal (I the identity of its size)."""
     values = [evaluate(text, {"Q": Q, "I": sp.eye(Q.rows)}, where=where) for text in members]
     return all(compare(v, values[0]).equal for v in values[1:])
 
@@ -293,6 +310,7 @@ def orthogonal_group(entry: dict) -> Verdict:
 
 
 def special_orthogonal(entry: dict) -> Verdict:
+    """2.1.3: the group of rotations, printed O(n, F) where SO(n, F) is meant (a text error)."""
     A, B = general_rotation(), reflection()
     conjugate = B * A * B.T
     normal = compare(sp.Matrix([conjugate.det(method="berkowitz")]), sp.ones(1, 1)).equal and \
@@ -303,6 +321,7 @@ def special_orthogonal(entry: dict) -> Verdict:
 
 
 def so2(entry: dict) -> Verdict:
+    """2.1.3: the printed SO(2) matrix against the planar rotation by theta (orthogonal, determinant 1)."""
     theta = S("theta")
     M = printed_value(entry, {})
     derived = geo.rot_z(theta)[:2, :2]
@@ -312,6 +331,7 @@ def so2(entry: dict) -> Verdict:
 
 
 def homogeneous_form(entry: dict) -> Verdict:
+    """2.1.3 (3): the printed [[R, t], [0, 1]] against the engine's homogeneous transform."""
     env = env_213()
     M = printed_value(entry, env)
     derived = geo.homogeneous(env["R"], env["t"])
@@ -346,6 +366,7 @@ def hamilton(a: Quat, b: Quat) -> Quat:
 
 
 def units() -> list[Quat]:
+    """The units 1, i, j, k as quaternions."""
     return [Quat(sp.eye(4)[:, n]) for n in range(4)]
 
 
@@ -368,10 +389,12 @@ def conjugate(q: Quat) -> Quat:
 
 
 def general_quat(name: str) -> Quat:
+    """A general quaternion (name0, namex, namey, namez), scalar first."""
     return Quat(sp.Matrix([S(f"{name}{c}") for c in "0xyz"]))
 
 
 def env_214() -> dict:
+    """Names of 2.1.4: the units i, j, k, general quaternions r, q, their vector parts rvec, qvec, and qbar."""
     r, q = general_quat("r"), general_quat("q")
     return {**quaternion_env(), "r": r, "q": q, "rvec": r.vector, "qvec": q.vector, "qbar": conjugate(q)}
 
@@ -399,6 +422,7 @@ def quat_identity(assume: dict | None = None, corrected_in_text: bool = False) -
 
 
 def env_214_blocks() -> dict:
+    """The names of 2.1.4 and I, the 3x3 identity, for the printed block matrices (10), (11)."""
     return {**env_214(), "I": sp.eye(3)}
 
 
@@ -412,6 +436,7 @@ def block_expect(derived, functions: dict) -> Check:
 
 
 def sub_matrix(entry: dict) -> Verdict:
+    """2.1.4 (9): the printed 3x3 block against the lower-right blocks of Q(r) and W(r)."""
     r = env_214()["r"]
     printed = printed_value(entry, env_214())
     q_block, w_block = left_matrix(r)[1:, 1:], right_matrix(r)[1:, 1:]
@@ -420,12 +445,14 @@ def sub_matrix(entry: dict) -> Verdict:
 
 
 def unit_quaternion_e(entry: dict) -> Verdict:
+    """2.1.4: e = 1 is the unit of the Hamilton product: e q = q e = q for a general q."""
     e, q = Quat.of(printed_value(entry, {})), env_214()["q"]
     cmp = compare(sp.Matrix.hstack(hamilton(e, q).m, hamilton(q, e).m), sp.Matrix.hstack(q.m, q.m))
     return verdict_of(cmp, e)
 
 
 def quaternion_inverse(entry: dict) -> Verdict:
+    """2.1.4 (26): the printed q^-1 = qbar / |q|^2 satisfies q x = x q = e."""
     env = env_214()
     q, x = env["q"], Quat.of(printed_value(entry, env)[1])
     e = Quat.of(1)
@@ -435,6 +462,7 @@ def quaternion_inverse(entry: dict) -> Verdict:
 
 
 def unit_inverse(entry: dict) -> Verdict:
+    """2.1.4: for a unit quaternion q, q qbar = qbar q = e (q written with three angles)."""
     a, b, c = S("q_a"), S("q_b"), S("q_c")
     q = Quat(sp.Matrix([sp.cos(a), sp.sin(a) * sp.cos(b), sp.sin(a) * sp.sin(b) * sp.cos(c),
                         sp.sin(a) * sp.sin(b) * sp.sin(c)]))  # a general unit quaternion
@@ -445,6 +473,7 @@ def unit_inverse(entry: dict) -> Verdict:
 
 
 def rotation_quaternion(entry: dict) -> Verdict:
+    """2.1.4 (27): v -> q v qbar with the printed q of (theta, n) against Rodrigues' R(theta, n)."""
     theta, n = S("theta"), unit_vector("n")
     q = Quat.of(evaluate(entry["rhs"], {**quaternion_env(), "nx": n[0], "ny": n[1], "nz": n[2]},
                          where=entry["id"]))
@@ -459,6 +488,7 @@ def rotation_quaternion(entry: dict) -> Verdict:
 
 @cache
 def puma():
+    """The thesis's PUMA-like 6R arm (model thesis_puma)."""
     return loader.load("thesis_puma")
 
 
@@ -469,6 +499,7 @@ def puma_pose() -> sp.Matrix:
 
 
 def product(matrices) -> sp.Matrix:
+    """The product of 4x4 matrices in order (the identity for none)."""
     return reduce(lambda a, b: a * b, matrices, sp.eye(4))
 
 

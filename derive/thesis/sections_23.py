@@ -19,6 +19,9 @@ spatial inertia (2) are checked against the classical Newton and Euler laws.
 energies from derive.dynamics.lagrange, M, C, G from the Newton–Euler recursion
 (derive.dynamics), and the Christoffel symbols of the first kind obtained from
 Lagrange's equation itself.
+
+The words of the verdicts (notes, errata, remarks) are data: ``sections_23.toml``
+beside this module, filled with the values these checks compute (:mod:`derive.thesis.prose`).
 """
 
 from __future__ import annotations
@@ -64,6 +67,7 @@ def _compare(printed, derived) -> Comparison:
 
 
 def _symbols(name: str, n: int = 3) -> sp.Matrix:
+    """(name1, ..., name_n), a column of real symbols."""
     return sp.Matrix([symbol(f"{name}{k}") for k in range(1, n + 1)])
 
 
@@ -134,6 +138,7 @@ def _block_matrix(entry: dict, env: dict, times: bool = True) -> sp.Matrix:
 
 
 def _side(entry: dict, side: str, env: dict, functions=None):
+    """One side (``lhs`` or ``rhs``) of an equation entry, evaluated in ``env``."""
     return evaluate(entry[side], env, functions, where=f"transcription {entry['id']!r}")
 
 
@@ -192,6 +197,7 @@ def _chain():
 
 @cache
 def _planar():
+    """The planar 2R arm of thesis 3.2 (model thesis_planar2)."""
     return loader.load("thesis_planar2")
 
 
@@ -346,6 +352,7 @@ _ARGUMENTS = {"q": "q", r"\dot{q}": "q̇", r"\ddot{q}": "q̈", "f_e": "f_e"}  # 
 
 @claim
 def _inverse_dynamic_model(entry: dict) -> Verdict:
+    """2.3 (3): the printed arguments of the inverse dynamic model against those the torques depend on."""
     found = re.search(r"=\s*f\(([^()]*)\)", entry["printed"])
     if not found:
         raise NotationError(f"{entry['id']!r}: no argument list f(...) in the printed text")
@@ -372,6 +379,7 @@ def _inverse_dynamic_model(entry: dict) -> Verdict:
 # --- 2.3.1 ----------------------------------------------------------------------------
 
 def _twist_env() -> dict:
+    """Names of 2.3.1: a general rigid motion G = T_12 = (R, b) and general twists g, h and wrench h*."""
     P = _pose()
     return {"G": P.G, "T_12": P.G, "R": P.R, "b": P.b,
             "omega_h": _symbols("wh"), "v_h": _symbols("vh"),
@@ -380,12 +388,14 @@ def _twist_env() -> dict:
 
 
 def _twist(name: str) -> sp.Matrix:
+    """The general twist (omega_name, v_name) of 2.3.1, a 6-vector."""
     env = _twist_env()
     return sp.Matrix.vstack(env[f"omega_{name}"], env[f"v_{name}"])
 
 
 @claim
 def _adjoint_definition(entry: dict) -> Verdict:
+    """2.3.1 (1): G h G^-1, h a 4x4 matrix of se(3), against the engine's Ad(G) h."""
     h = _twist("h")
     env = {**_twist_env(), "h": _hat(h)}
     printed = _side(entry, "rhs", env)
@@ -395,6 +405,7 @@ def _adjoint_definition(entry: dict) -> Verdict:
 
 @claim
 def _velocity_change_of_frame(entry: dict) -> Verdict:
+    """2.3.1, example: V_1 = Ad_{T_12} V_2 against the change of frame of a velocity field."""
     P = _pose()
     w2, v2 = _symbols("w2"), _symbols("v2")
     V2 = sp.Matrix.vstack(w2, v2)
@@ -408,6 +419,7 @@ def _velocity_change_of_frame(entry: dict) -> Verdict:
 
 @claim
 def _adjoint_matrix_check(entry: dict) -> Verdict:
+    """2.3.1 (2): the printed 6x6 Ad_G times h against the matrix of h -> G h G^-1 (twists (w, v))."""
     printed = _block_matrix(entry, _twist_env())
     derived = _tidy(_Ad_from_definition() * _twist("h"))
     engine = spatial.Ad(_pose().G) * _twist("h")
@@ -418,6 +430,7 @@ def _adjoint_matrix_check(entry: dict) -> Verdict:
 
 @claim
 def _dual_adjoint_conjugation(entry: dict) -> Verdict:
+    """2.3.1 (3): G^-1 h* G, h* a wrench as a 4x4 matrix under the trace pairing, against Ad_G^T h*."""
     F = _twist("hstar")
     printed = _wrench_of(_side(entry, "rhs", {**_twist_env(), "hstar": _wrench_matrix(F)}))
     derived = _tidy(_Ad_from_definition().T * F)
@@ -426,6 +439,7 @@ def _dual_adjoint_conjugation(entry: dict) -> Verdict:
 
 @claim
 def _dual_adjoint_matrix(entry: dict) -> Verdict:
+    """2.3.1 (4): the printed 6x6 Ad*_G times h* against Ad_G^T h* (wrenches (moment, force))."""
     printed = _block_matrix(entry, _twist_env())
     derived = _tidy(_Ad_from_definition().T * _twist("hstar"))
     return verdict_of(_compare(printed, derived), derived)
@@ -433,6 +447,7 @@ def _dual_adjoint_matrix(entry: dict) -> Verdict:
 
 @claim
 def _dual_is_transpose(entry: dict) -> Verdict:
+    """2.3.1: the printed matrix of (4) is the transpose of the printed matrix of (2)."""
     env = _twist_env()
     printed_Ad = _block_matrix(entry_by_id("2.3.1 (2)"), env, times=False)
     printed_dual = _block_matrix(entry_by_id("2.3.1 (4)"), env, times=False)
@@ -441,6 +456,7 @@ def _dual_is_transpose(entry: dict) -> Verdict:
 
 @claim
 def _force_change_of_frame(entry: dict) -> Verdict:
+    """2.3.1, example: F_1 = Ad*_{T_12}(F_2) against the change of frame of a force system."""
     P = _pose()
     m2, f2 = _symbols("mo2"), _symbols("fo2")
     printed = _side(entry, "rhs", {**_twist_env(), "F2": sp.Matrix.vstack(m2, f2)})
@@ -454,6 +470,7 @@ def _force_change_of_frame(entry: dict) -> Verdict:
 
 @claim
 def _bracket_definition(entry: dict) -> Verdict:
+    """2.3.1 (5): gh - hg of 4x4 matrices of se(3) against the engine's ad(g) h."""
     g, h = _twist("g"), _twist("h")
     printed = _side(entry, "rhs", {"g": _hat(g), "h": _hat(h)})
     derived = _hat(spatial.ad(g) * h)
@@ -462,6 +479,7 @@ def _bracket_definition(entry: dict) -> Verdict:
 
 @claim
 def _bracket_matrix(entry: dict) -> Verdict:
+    """2.3.1 (6): the printed 6x6 ad_g times h against the matrix of h -> gh - hg."""
     printed = _block_matrix(entry, _twist_env())
     derived = _tidy(_ad_from_definition(_twist("g")) * _twist("h"))
     return verdict_of(_compare(printed, derived), derived)
@@ -469,6 +487,7 @@ def _bracket_matrix(entry: dict) -> Verdict:
 
 @claim
 def _dual_bracket(entry: dict) -> Verdict:
+    """2.3.1 (7): the printed ad*_g(h*) = gh* - h*g against the dual of ad_g, ad_g^T h*."""
     g, F = _twist("g"), _twist("hstar")
     printed = _wrench_of(_side(entry, "rhs", {"g": _hat(g), "hstar": _wrench_matrix(F)}))
     derived = _ad_from_definition(g).T * F
@@ -478,6 +497,7 @@ def _dual_bracket(entry: dict) -> Verdict:
 
 @claim
 def _dual_bracket_matrix(entry: dict) -> Verdict:
+    """2.3.1 (8): the printed 6x6 ad*_g times h* against ad_g^T h*."""
     printed = _block_matrix(entry, _twist_env())
     derived = _tidy(_ad_from_definition(_twist("g")).T * _twist("hstar"))
     return verdict_of(_compare(printed, derived), derived)
@@ -513,6 +533,7 @@ def _exp_env(model, i: int) -> dict:
 
 @claim
 def _exponential_index(entry: dict) -> Verdict:
+    """2.3.1 (9): M_i e^{S_i q_i}, printed T_{i,i+1}, against the DH transforms of the arm of 3.2."""
     model = _planar()
     dh = kinematics.dh_transforms(model)
     printed = _side(entry, "rhs", _exp_env(model, 1), _EXP)  # M_1 e^{S_1 q_1}, printed as T_{1,2}
@@ -526,6 +547,7 @@ def _exponential_index(entry: dict) -> Verdict:
 
 @claim
 def _product_of_transforms(entry: dict) -> Verdict:
+    """2.3.1 (10): the printed composition of T_{i,j} against the pose T_{0,3} of the spatial chain."""
     A = _chain_kinematics().A
     T03 = _chain_kinematics().T0[2]
     env = {"T_i_j": T03, "T_i_ip1": A[0], "T_i_ip2": A[0] * A[1], "dots": sp.eye(4), "T_jm1_j": A[2]}
@@ -548,6 +570,7 @@ def _body_env() -> dict:
 
 @claim
 def _spatial_inertia(entry: dict) -> Verdict:
+    """2.3.2 (2): the printed J (6x6) against the Hessian of the kinetic energy of a body in (w, v)."""
     e = _body_env()
     printed = _block_matrix(entry, e)
     V = sp.Matrix.vstack(e["omega"], e["v"])
@@ -561,6 +584,7 @@ def _spatial_inertia(entry: dict) -> Verdict:
 
 @claim
 def _newton_euler_equation(entry: dict) -> Verdict:
+    """2.3.2 (1): F = J Vdot - ad*_V(J V) against Newton's and Euler's laws in the body frame."""
     e = _body_env()
     w, v, wd, vd, r, m, I = (e[k] for k in ("omega", "v", "omegadot", "vdot", "r", "m", "I"))
     env = {"J": spatial.spatial_inertia(m, r, I), "V": sp.Matrix.vstack(w, v), "Vdot": sp.Matrix.vstack(wd, vd)}
@@ -575,6 +599,7 @@ def _newton_euler_equation(entry: dict) -> Verdict:
 
 @claim
 def _twist_ordering(entry: dict) -> Verdict:
+    """2.3.2: the printed order (w, v) of a twist, through the kinetic energy V^T J V / 2."""
     e = _body_env()
     w, v, r, m, I = (e[k] for k in ("omega", "v", "r", "m", "I"))
     V = printed_value(entry, {"omega": w, "v": v})  # the printed vector, in its printed order
@@ -586,6 +611,7 @@ def _twist_ordering(entry: dict) -> Verdict:
 
 @claim
 def _wrench_ordering(entry: dict) -> Verdict:
+    """2.3.2: the printed order (moment, force) of a wrench, through the power F^T V of point forces."""
     e = _body_env()
     w, v = e["omega"], e["v"]
     # Two point forces f_a at the points p_a of the body: resultant f, moment m about the origin of V.
@@ -601,6 +627,7 @@ def _wrench_ordering(entry: dict) -> Verdict:
 
 @claim
 def _base_at_rest(entry: dict) -> Verdict:
+    """2.3.2: V_0 = 0, the twist of the fixed base frame."""
     derived = _vee(sp.zeros(4))  # the base pose T_00 = 1 is constant: (T_00⁻¹ Ṫ_00)^∨ = 0
     printed = _side(entry, "rhs", {}) * sp.ones(6, 1)  # the printed 0, as a twist
     return verdict_of(_compare(printed, derived), derived)
@@ -608,6 +635,7 @@ def _base_at_rest(entry: dict) -> Verdict:
 
 @claim
 def _base_acceleration(entry: dict) -> Verdict:
+    """2.3.2: Vdot_0 = (0, -gravity), the base accelerated against gravity (m/s^2)."""
     model = _planar()
     g = symbol("g")
     printed = _side(entry, "rhs", {"g": sp.Matrix([0, 0, 0, 0, g, 0])})
@@ -619,6 +647,7 @@ def _base_acceleration(entry: dict) -> Verdict:
 
 @claim
 def _exponential_step(entry: dict) -> Verdict:
+    """2.3.2: T_{i-1,i} = M_i e^{S_i q_i} on the arm of 3.2 (DH table) and on the PUMA of 3.1 (table 3.1)."""
     printed, derived = [], []
     planar = _planar()
     for i, T in enumerate(kinematics.dh_transforms(planar), start=1):
@@ -636,6 +665,7 @@ def _exponential_step(entry: dict) -> Verdict:
 
 
 def _home_frames(model):
+    """The home poses of the joint frames in the base frame: products of the local home transforms."""
     out, H = [], sp.eye(4)
     for j in model.joints:
         H = H * sp.Matrix(j.local.home)
@@ -644,6 +674,7 @@ def _home_frames(model):
 
 
 def _base_products(model):
+    """The products A1, A1 A2, ... of the base-frame joint transforms (thesis 3.1.2)."""
     out, K = [], sp.eye(4)
     for A in kinematics.base_transforms(model):
         K = K * A
@@ -681,6 +712,7 @@ def _forward_step(derived_of, env_extra=lambda i: {}) -> Check:
 
 @claim
 def _backward_force(entry: dict) -> Verdict:
+    """2.3.2: the printed backward step F_i on the spatial chain against the engine's recursion."""
     model, kin, ne = _chain(), _chain_kinematics(), _chain_recursion()
     n = model.dof
     if not _compare(ne.tau, _chain_lagrange_tau()).equal:
@@ -698,6 +730,7 @@ def _backward_force(entry: dict) -> Verdict:
 
 @claim
 def _joint_torque(entry: dict) -> Verdict:
+    """2.3.2: tau_i = S_i^T F_i against the torques (N m) or forces (N) of Lagrange's equation."""
     model, ne = _chain(), _chain_recursion()
     kin = _chain_kinematics()
     printed = sp.Matrix([as_matrix(_side(entry, "rhs", {"S_i": kin.S[i], "F_i": ne.F[i]}))[0]
@@ -710,6 +743,7 @@ def _joint_torque(entry: dict) -> Verdict:
 
 @claim
 def _lagrange_equation(entry: dict) -> Verdict:
+    """2.3.3 (1): d/dt(dL/dqdot_k) - dL/dq_k on the arm of 3.2 against the Newton-Euler torques (N m)."""
     d = _planar_dynamics()
     model, t = d.model, symbol("t")
 
@@ -730,6 +764,7 @@ def _lagrange_equation(entry: dict) -> Verdict:
 
 @claim
 def _lagrangian(entry: dict) -> Verdict:
+    """2.3.3: L = T - U against the engine's energies (J); with it (1) gives the Newton-Euler torques."""
     d = _planar_dynamics()
     derived = d.T_kin - d.U
     printed = _side(entry, "rhs", {"T_kin": d.T_kin, "U": d.U})
@@ -739,6 +774,7 @@ def _lagrangian(entry: dict) -> Verdict:
 
 
 def _planar_sums(gamma=None):
+    """The arm of 3.2, the table of its indexed names (M_ij, Gamma_ijk, ...) and the Sum of 2.3.3."""
     d = _planar_dynamics()
     gamma = _lagrange_christoffel() if gamma is None else gamma
     table = _index_table(d, gamma)
@@ -747,6 +783,7 @@ def _planar_sums(gamma=None):
 
 @claim
 def _kinetic_energy(entry: dict) -> Verdict:
+    """2.3.3 (2): (1/2) sum M_ij qdot_i qdot_j against the kinetic energy from the link twists (J)."""
     d, table, functions = _planar_sums()
     printed = _side(entry, "rhs", {}, functions)
     derived = d.T_kin
@@ -755,6 +792,7 @@ def _kinetic_energy(entry: dict) -> Verdict:
 
 @claim
 def _lagrangian_sum(entry: dict) -> Verdict:
+    """2.3.3 (3): the printed sum minus U against T - U (J)."""
     d, table, functions = _planar_sums()
     printed = _side(entry, "rhs", {"U": d.U}, functions)
     derived = d.T_kin - d.U
@@ -763,6 +801,7 @@ def _lagrangian_sum(entry: dict) -> Verdict:
 
 @claim
 def _equation_of_motion(entry: dict) -> Verdict:
+    """2.3.3 (4): the printed sums against the Newton-Euler torques tau_k of the arm of 3.2 (N m)."""
     d, table, functions = _planar_sums()
     n = d.model.dof
     printed, corrected = [], []
@@ -782,6 +821,7 @@ def _equation_of_motion(entry: dict) -> Verdict:
 
 @claim
 def _christoffel_symbol(entry: dict) -> Verdict:
+    """2.3.3 (5): the printed Gamma_ijk against the symbols obtained from Lagrange's equation."""
     d = _planar_dynamics()
     model, n = d.model, d.model.dof
     ours = _lagrange_christoffel()
@@ -804,6 +844,7 @@ def _christoffel_symbol(entry: dict) -> Verdict:
 
 @claim
 def _gravity_term(entry: dict) -> Verdict:
+    """2.3.3: G_k = dU/dq_k against the gravity torques tau(q, 0, 0) of the recursion (N m)."""
     d = _planar_dynamics()
     model = d.model
     printed = sp.Matrix([_side(entry, "rhs", {"U": d.U, "q_k": q}) for q in model.q])
@@ -813,6 +854,7 @@ def _gravity_term(entry: dict) -> Verdict:
 
 @claim
 def _matrix_form(entry: dict) -> Verdict:
+    """2.3.3 (6): M qddot + C qdot + G against the torques of Lagrange's equation (N m)."""
     d = _planar_dynamics()
     model = d.model
     env = {"M": d.M, "C": d.C, "G": d.G, "qddot": sp.Matrix(model.qdd), "qdot": sp.Matrix(model.qd),
@@ -838,6 +880,7 @@ def _last_link() -> SimpleNamespace:
 
 @claim
 def _newton_law(entry: dict) -> Verdict:
+    """2.3.3 (7): the printed m a_c against the joint force plus the weight on the last link (N, link frame)."""
     b = _last_link()
     printed = _side(entry, "rhs", {"m": b.m, "a_c": b.a_c})
     derived = b.force
@@ -846,6 +889,7 @@ def _newton_law(entry: dict) -> Verdict:
 
 @claim
 def _euler_law(entry: dict) -> Verdict:
+    """2.3.3 (8): the printed moment about p against the joint wrench and weight on the last link (N m)."""
     b = _last_link()
     env = {"I_p": b.I_p, "omega": b.omega, "omegadot": b.omegadot, "m": b.m, "a_p": b.a_p}
     printed = _side(entry, "rhs", {**env, "r": -b.c})  # r: p relative to the centre of mass, as the text says

@@ -1,4 +1,5 @@
-"""Checks of thesis 3.1.2 (Euler / conjugation method Ke), 3.1.3 (Lie-group method KL) and 3.1.5.
+"""Checks of thesis 3.1.1 (the lengths), tables 3.1 and 3.2, 3.1.2 (Euler / conjugation method Ke),
+3.1.3 (Lie-group method KL) and 3.1.5 (the methods compared).
 
 The PUMA-like arm is ``thesis_puma``: its joints carry both printed tables, table
 3.1 (axis and point in the base frame) and table 3.2 (local frames).  Ke and KL
@@ -6,6 +7,9 @@ entries are compared with the engine's ``kinematics.Ke`` / ``kinematics.Kl``
 (exact proofs over trig polynomials).  The two tables are checked against each
 other through the engine's frames: a row of table 3.1 must name the axis line
 that table 3.2's frames put there, and the other way round.
+
+The words of the verdicts (notes, errata, remarks) are data: ``sections_31.toml``
+beside this module, filled with the values these checks compute (:mod:`derive.thesis.prose`).
 """
 
 from __future__ import annotations
@@ -29,20 +33,24 @@ EXAMPLE = (sp.pi / 2, sp.pi / 2, 0, -sp.pi / 2, sp.pi / 2, sp.pi / 2)
 
 @cache
 def model():
+    """The PUMA-like arm of 3.1 (model thesis_puma): tables 3.1 and 3.2 on its joints."""
     return load("thesis_puma")
 
 
 @cache
 def Ke() -> sp.Matrix:
+    """Ke(theta1..theta6) of 3.1.2 (4x4): the product of the conjugated joint transforms (base frame)."""
     return kin.Ke(model())
 
 
 @cache
 def Kl() -> sp.Matrix:
+    """KL(theta1..theta6) of 3.1.3 (4x4): the product of the local joint transforms (Lie-group method)."""
     return kin.Kl(model())
 
 
 def at_example(M: sp.Matrix) -> sp.Matrix:
+    """A matrix at the angles of the worked example, theta = (pi/2, pi/2, 0, -pi/2, pi/2, pi/2)."""
     return M.subs(dict(zip(model().q, EXAMPLE)))
 
 
@@ -82,10 +90,12 @@ def home_lines() -> list[tuple[sp.Matrix, sp.Matrix]]:
 
 
 def _on_line(point: sp.Matrix, axis: sp.Matrix, origin: sp.Matrix) -> bool:
+    """True when ``point`` lies on the line through ``origin`` along ``axis``."""
     return all(sp.expand(x) == 0 for x in (point - origin).cross(axis))
 
 
 def table_31_row(n: int):
+    """Table 3.1, row n + 1: the printed axis v and point t against the joint axis of table 3.2's frames."""
     def check(entry: dict) -> Verdict:
         fields = printed_value(entry, env())
         v = fields["v"]
@@ -99,6 +109,7 @@ def table_31_row(n: int):
 
 
 def table_32_row(n: int):
+    """Table 3.2, row n + 1: the printed local axis and offset against the model, and its line against table 3.1."""
     def check(entry: dict) -> Verdict:
         fields = printed_value(entry, env())
         joint = model().joints[n]
@@ -118,6 +129,7 @@ def table_32_row(n: int):
 
 @cache
 def home_frames() -> list[sp.Matrix]:
+    """The joint frames R1..R6 in R0 at theta = 0 (4x4 each)."""
     zero = dict.fromkeys(model().q, 0)
     return [T.subs(zero) for T in kin.frames(model())]
 
@@ -137,6 +149,7 @@ X_AXIS, Z_AXIS = 0, 2
 
 
 def distance_check(name: str, a: tuple[int, int], b: tuple[int, int]):
+    """3.1.1: the printed length ``name`` against the distance between two frame axes at theta = 0."""
     @claim
     def check(entry: dict) -> Verdict:
         got = sp.simplify(axis_distance(a, b))
@@ -150,6 +163,7 @@ def distance_check(name: str, a: tuple[int, int], b: tuple[int, int]):
 
 @claim
 def d5_definition(entry: dict) -> Verdict:
+    """3.1.1: D5, defined and never used, where D3, used everywhere, is not defined (a text error)."""
     z12, z13 = sp.simplify(axis_distance((1, Z_AXIS), (2, Z_AXIS))), sp.simplify(axis_distance((1, Z_AXIS), (3, Z_AXIS)))
     D3, d3 = symbol("D3"), symbol("d3")
     if sp.simplify(z12 - sp.Abs(D3 + d3)) != 0 or sp.simplify(z13 - sp.Abs(D3)) != 0:
@@ -175,6 +189,7 @@ def ke_consequence(i: int, j: int, text: str) -> str:
 
 
 def ke_entry(i: int, j: int):
+    """Ke(i+1, j+1) of 3.1.2 against the engine's Ke."""
     return expect(lambda: Ke()[i, j], env)
 
 
@@ -192,6 +207,7 @@ def ke_sign(row: int):
 
 
 def kl_entry(i: int, j: int):
+    """KL(i+1, j+1) of 3.1.3 against the engine's KL."""
     return expect(lambda: Kl()[i, j], env)
 
 
@@ -217,6 +233,7 @@ def p_home() -> sp.Matrix:
 
 
 def p_final() -> sp.Matrix:
+    """The example point (-D3, 0, 0) of R6 at the example angles, in R0, by KL (homogeneous 4-vector)."""
     D3 = symbol("D3")
     return at_example(Kl()) * sp.Matrix([-D3, 0, 0, 1])
 
@@ -230,6 +247,7 @@ def example_equation(entry: dict) -> Verdict:
 
 @claim
 def example_p_r6(entry: dict) -> Verdict:
+    """3.1.3, example: the printed coordinates in R6 of the point (0, 0, L2 + D4) of R0 at theta = 0."""
     D = kin.home_pose(model()).inv() * sp.Matrix([0, 0, symbol("L2") + symbol("D4"), 1])
     return verdict_of(compare(printed_value(entry, env()), D), D)
 
@@ -313,6 +331,7 @@ def rotation_parts(entry: dict) -> Verdict:
 
 @claim
 def rotation_ox(entry: dict) -> Verdict:
+    """3.1.5: the rotation part of Ke at the example is R(pi/2, i)."""
     R = at_example(Ke())[:3, :3]
     cmp = compare(R, geo.rot([1, 0, 0], sp.pi / 2))
     return verdict_of(cmp, R)
@@ -320,17 +339,20 @@ def rotation_ox(entry: dict) -> Verdict:
 
 @claim
 def translation_column(entry: dict) -> Verdict:
+    """3.1.5: the last column of KL is the image of the origin of R6 (the translation, in R0)."""
     origin = Kl() * sp.Matrix([0, 0, 0, 1])
     return verdict_of(compare(Kl()[:3, 3], origin[:3, 0]), origin[:3, 0])
 
 
 @claim
 def example_translation(entry: dict) -> Verdict:
+    """3.1.5: the printed translation t at the example against the last column of KL there."""
     t = at_example(Kl())[:3, 3]
     return verdict_of(compare(printed_value(entry, env()), t), t)
 
 
 def _abbreviation(kind: str):
+    """3.1.2: Ci = cos(theta_i), Si = sin(theta_i), the abbreviations of the generated printouts."""
     from derive.reports.notation import trig_abbreviations
 
     @claim

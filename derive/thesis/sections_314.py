@@ -9,6 +9,9 @@ quaternion q_j, and passes V' + t_j (t_j the offset of O_j in R_{j-1}, table 3.2
 on to the next step.  The engine's :func:`derive.kinematics.Kq_steps` performs
 exactly these steps on the ``thesis_puma`` model; every printed quaternion,
 vector and triple product of the example is compared with its step.
+
+The words of the verdicts (notes, errata, remarks) are data: ``sections_314.toml``
+beside this module, filled with the values these checks compute (:mod:`derive.thesis.prose`).
 """
 
 from __future__ import annotations
@@ -37,15 +40,18 @@ EXAMPLE_ANGLES = (HALF_PI, HALF_PI, sp.Integer(0), -HALF_PI, HALF_PI, HALF_PI)
 
 
 def _pure(v) -> sp.Matrix:
+    """The pure quaternion [0, v] of a 3-vector v, scalar first."""
     return quatlib.pure(list(v))
 
 
 @cache
 def _model():
+    """The PUMA-like arm of 3.1 (model thesis_puma)."""
     return loader.load("thesis_puma")
 
 
 def _at_example(M) -> sp.Matrix:
+    """A matrix at the example angles of 3.1.2, expanded."""
     values = {j.q: a for j, a in zip(_model().joints, EXAMPLE_ANGLES)}
     return sp.Matrix(M).subs(values).applyfunc(sp.expand)
 
@@ -142,11 +148,13 @@ def _rotation_by_quaternion() -> sp.Matrix:
 
 
 def _unit_axis() -> list:
+    """A general unit axis n = (sin a cos b, sin a sin b, cos a) in spherical angles alpha, beta."""
     a, b = symbol("alpha"), symbol("beta")
     return [sp.sin(a) * sp.cos(b), sp.sin(a) * sp.sin(b), sp.cos(a)]
 
 
 def _rotation_env() -> dict:
+    """q = [cos(theta/2), sin(theta/2) n] for the general unit axis n, and V = [0, (x, y, z)]."""
     return {"q": Quat(quatlib.from_axis_angle(_unit_axis(), THETA)), "V": Quat(_pure([X, Y, Z]))}
 
 

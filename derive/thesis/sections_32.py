@@ -23,6 +23,9 @@ diff(f, q_k) are partials; it must give the torques of ``derive.dynamics.newton_
 The transcription's θ̇_k, θ̈_k (theta1dot, theta1ddot) are the model's ω_k, ε_k,
 as the thesis itself writes (θ̇ = ω, θ̈ = ε); c1, s12, ... are cos θ1,
 sin(θ1 + θ2), ...
+
+The words of the verdicts (notes, errata, remarks) are data: ``sections_32.toml``
+beside this module, filled with the values these checks compute (:mod:`derive.thesis.prose`).
 """
 
 from __future__ import annotations
@@ -47,16 +50,19 @@ from derive.thesis.check import Verdict, claim, entry_by_id, expect, printed_val
 
 @cache
 def _model():
+    """The planar 2R arm of figure 3.3 (model thesis_planar2)."""
     return loader.load("thesis_planar2")
 
 
 @cache
 def _ne():
+    """The engine's Newton-Euler recursion (derive.dynamics.newton_euler.rnea) on the arm."""
     return rnea(_model())
 
 
 @cache
 def _lagrangian():
+    """The engine's Lagrange derivation on the arm (energies T, U in J, torques in N m)."""
     return lag.lagrange(_model())
 
 
@@ -133,10 +139,12 @@ def _exp(M, known=()):
 
 
 def _functions(known=()) -> dict:
+    """The notation call exp for this section: e^{S q} and exp([w] q) by the engine's closed forms."""
     return {"exp": (lambda M: _exp(M, known), 1)}
 
 
 def _vee3(W: sp.Matrix) -> sp.Matrix:
+    """The 3-vector w of a 3x3 antisymmetric matrix [w]."""
     return sp.Matrix([W[2, 1], W[0, 2], W[1, 0]])
 
 
@@ -146,6 +154,7 @@ def _hat(S: sp.Matrix) -> sp.Matrix:
 
 
 def _vee(X: sp.Matrix) -> sp.Matrix:
+    """The twist (w, v) of a 4x4 matrix of se(3)."""
     return sp.Matrix([*_vee3(X[:3, :3]), *X[:3, 3]])
 
 
@@ -172,6 +181,7 @@ def _screw():
 
 
 def _screw_env() -> dict:
+    """Names of the general screw: omega_S (unit axis), v_S, the joint variable q, I (3x3)."""
     w, v, q = _screw()
     return {"omega_S": w, "v_S": v, "q": q, "I": sp.eye(3)}
 
@@ -186,13 +196,15 @@ def _screw_exponentials() -> tuple[sp.Matrix, sp.Matrix]:
     return E, R
 
 
-def _check_S(entry):
+def _twist_order(entry):
+    """S = (w_S, v_S): a twist ordered (angular, linear) as in derive.algebra.spatial."""
     w, v, _ = _screw()
     ours = spatial.twist(w, v)
     return verdict_of(compare(printed_value(entry, _screw_env()), ours), ours)
 
 
-def _check_exponent(entry):
+def _screw_matrix(entry):
+    """The printed exponent [S] in se(3) of the general screw S = (w_S, v_S), joint variable q."""
     w, v, _ = _screw()
     X = printed_value(entry, _screw_env())
     ours = _hat(spatial.twist(w, v))
@@ -200,7 +212,8 @@ def _check_exponent(entry):
     return verdict_of(compare(X, ours), ours)
 
 
-def _check_exp_blocks(entry):
+def _exponential_blocks(entry):
+    """e^{S q} = [[exp([w_S] q), b], [0, 1]] against the engine's exp_twist (4x4, frame of the joint)."""
     w, _, q = _screw()
     E, _ = _screw_exponentials()
     env = {**_screw_env(), "b": E[:3, 3]}  # b: the translation, printed in the next formula
@@ -208,7 +221,8 @@ def _check_exp_blocks(entry):
     return verdict_of(compare(printed, E), E)
 
 
-def _check_rodrigues(entry):
+def _rodrigues_formula(entry):
+    """exp([w_S] q) by Rodrigues' formula (3x3), w_S a general unit axis, q in rad."""
     w, _, q = _screw()
     _, R = _screw_exponentials()
     _, rhs = printed_value(entry, _screw_env(), _functions(known=((w, q),)))
@@ -217,7 +231,8 @@ def _check_rodrigues(entry):
     return verdict_of(compare(rhs, R), R)
 
 
-def _check_b(entry):
+def _exponential_translation(entry):
+    """b, the translation of e^{S q} (3-vector), printed without its parentheses."""
     E, _ = _screw_exponentials()
     rhs, tail = entry["rhs"], "*v_S"
     try:
@@ -235,7 +250,8 @@ def _check_b(entry):
 
 # --- Ad, ad and the spatial inertia from their definitions -------------------------------
 
-def _check_Ad(entry):
+def _adjoint_matrix(entry):
+    """Ad_g (6x6, twists (w, v)) for g = (R, b), against the conjugation g [V] g^-1 in se(3)."""
     R = geo.rpy_matrix(symbol("roll"), symbol("pitch"), symbol("yaw"))
     b = sp.Matrix([symbol("bx"), symbol("by"), symbol("bz")])
     G = geo.homogeneous(R, b)
@@ -245,32 +261,37 @@ def _check_Ad(entry):
 
 
 def _twist_h() -> tuple[sp.Matrix, sp.Matrix]:
+    """A general twist h = (omega_h, v_h), as its two 3-vectors."""
     w = sp.Matrix([symbol(f"omega_h{c}") for c in "xyz"])
     v = sp.Matrix([symbol(f"v_h{c}") for c in "xyz"])
     return w, v
 
 
 def _ad_by_commutator() -> sp.Matrix:
+    """The 6x6 matrix of x -> [h][x] - [x][h] for the general twist h (twists (w, v))."""
     w, v = _twist_h()
     H = _hat(spatial.twist(w, v))
     return _operator_matrix(lambda X: H * X - X * H)
 
 
-def _check_ad(entry):
+def _bracket_matrix(entry):
+    """ad_h (6x6) for h = (w_h, v_h), against the commutator [h][x] - [x][h] in se(3)."""
     w, v = _twist_h()
     ours = _ad_by_commutator()
     printed = printed_value(entry, {"omega_h": w, "v_h": v})
     return verdict_of(compare(printed, ours), ours)
 
 
-def _check_adstar(entry):
+def _dual_bracket_matrix(entry):
+    """ad*_h (6x6, wrenches (moment, force)), against the transpose of the commutator's matrix."""
     w, v = _twist_h()
     ours = _ad_by_commutator().T
     printed = printed_value(entry, {"omega_h": w, "v_h": v})
     return verdict_of(compare(printed, ours), ours)
 
 
-def _check_J(entry):
+def _spatial_inertia(entry):
+    """J (6x6) of a body of mass m, centroidal inertia I, centre of mass at r, from its kinetic energy."""
     m = symbol("m")
     r = sp.Matrix([symbol(f"r{c}") for c in "xyz"])
     names = ("I_xx", "I_xy", "I_xz", "I_yy", "I_yz", "I_zz")
@@ -285,7 +306,8 @@ def _check_J(entry):
     return verdict_of(compare(printed, ours), ours)
 
 
-def _check_duals(entry):
+def _dual_operators(entry):
+    """Ad*, ad* as the duals of Ad, ad under the pairing F^T V: their matrices are the transposes."""
     R = geo.rpy_matrix(symbol("roll"), symbol("pitch"), symbol("yaw"))
     G_inv = geo.inverse_transform(geo.homogeneous(R, [symbol("bx"), symbol("by"), symbol("bz")]))
     V = sp.Matrix([symbol(f"V{k}") for k in range(6)])
@@ -309,10 +331,11 @@ def _ne_expect(derived, env=None):
 
 
 def _S(i: int) -> sp.Matrix:
+    """The joint screw S_i (6-vector, frame i) of joint i, 1-based, as the recursion uses it."""
     return _ne().S[i - 1]
 
 
-def _check_T02(entry):
+def _pose_of_frame_2(entry):
     """T_{0,2} = T_{0,1} T_{1,2}, and where the end effector is (the text calls T_{0,2} its position)."""
     m = _model()
     frame2, tool = kinematics.frames(m)[1], sp.Matrix(m.tool)
@@ -332,7 +355,7 @@ def _check_T02(entry):
     return _ne_expect(lambda: kinematics.dh_fk(m))(entry)
 
 
-def _check_joint_part(part: slice):
+def _joint_screw_part(part: slice):
     """A part of the joint screw (w_S, v_S or all of S): the same for both joints of the model."""
     def check(entry):
         value = printed_value(entry, _env())
@@ -341,7 +364,8 @@ def _check_joint_part(part: slice):
     return check
 
 
-def _check_skew_S(i: int):
+def _screw_rotation_block(i: int):
+    """[w_S i] (3x3), the rotation block of the se(3) matrix [S_i] of joint i (v_S = 0)."""
     def check(entry):
         ours = geo.skew(_S(i)[:3, 0])
         # the 4x4 [S_i] is [[ours, 0], [0, 0]] since v_S = 0
@@ -350,7 +374,8 @@ def _check_skew_S(i: int):
     return check
 
 
-def _check_V0(entry):
+def _base_at_rest(entry):
+    """V_0 = 0 (6-vector): the twist of the fixed base frame."""
     # the base frame is fixed: T_00 = I, so its twist (T^-1 dT/dt)^v vanishes
     T00 = sp.eye(4)
     ours = _vee(geo.inverse_transform(T00) * T00.diff(symbol("t")))
@@ -358,7 +383,8 @@ def _check_V0(entry):
     return verdict_of(compare(rhs * sp.ones(6, 1), ours), ours)
 
 
-def _check_F3(entry):
+def _no_end_effector_wrench(entry):
+    """F_3 = 0 (6-vector): no wrench on the end effector, the recursion's default."""
     ours = sp.zeros(6, 1)
     _, rhs = printed_value(entry, _env())
     with_load = rnea(_model(), f_ext=ours).tau
@@ -367,14 +393,15 @@ def _check_F3(entry):
     return verdict_of(compare(rhs * sp.ones(6, 1), ours), ours)
 
 
-def _check_F1_components(entry):
+def _base_wrench_components(entry):
+    """F_1 (frame 1) as (0, 0, tau1, f1x, f1y, 0): the wrench of the base on link 1."""
     ne = _ne()
     env = {**_env(), "tau1": ne.tau[0], "f1x": ne.F[0][3], "f1y": ne.F[0][4]}
     return verdict_of(compare(printed_value(entry, env), ne.F[0]), ne.F[0])
 
 
 
-def _check_F1_def(entry):
+def _wrench_carried_to_frame_1(entry):
     """The printed step for a general wrench F2 of link 2 (the error is in the operator on F2)."""
     ne, X_star = _ne(), Chain.of(_model()).X_star[1]  # Ad*_{T_{1,2}^-1}: frame 2 wrenches into frame 1
     F2 = sp.Matrix([symbol(f"F2_{k}") for k in range(6)])
@@ -408,6 +435,7 @@ class _Covector:
 
 
 def _scalar_transpose(M):
+    """T(M) of 3.2.2: a covector for a column (so that T(v) u is the number v . u), else the transpose."""
     if isinstance(M, sp.MatrixBase) and M.shape[1] == 1:
         return _Covector(M)
     return FUNCTIONS["T"][0](M)
@@ -448,7 +476,8 @@ def _potential(i: int) -> sp.Expr:
     return -m.joints[i - 1].link.mass * sp.Matrix(m.gravity).dot(_com(i))
 
 
-def _check_T_general(entry):
+def _koenig_kinetic_energy(entry):
+    """T_i = m_i |v_Gi|^2 / 2 + Izz_i w_i^2 / 2 (Koenig, planar link) against V_i^T J_i V_i / 2, i = 1, 2 (J)."""
     ours, printed = [], []
     for i in (1, 2):
         link = _model().joints[i - 1].link
@@ -461,7 +490,7 @@ def _check_T_general(entry):
     return verdict_of(compare(sp.Matrix(printed), ours), ours)
 
 
-def _check_vG2_derivative(entry):
+def _velocity_of_G2_wording(entry):
     """A text error: the printed v_G2^T v_G2 is the squared norm of the first derivative."""
     m = _model()
     p = _com(2)[:2, 0]
@@ -481,6 +510,7 @@ def _check_vG2_derivative(entry):
 
 
 def _energy_env() -> dict:
+    """The recursion's names with the per-link energies T1, T2, U1, U2 (J) and v_G2 (m/s)."""
     return {**_env(), "T1": _kinetic(1), "T2": _kinetic(2), "U1": _potential(1), "U2": _potential(2),
             "v_G2": _rates(_com(2))}
 
@@ -512,7 +542,8 @@ def _lagrange_env(k: int) -> dict:
     return {"L": lagr.T - lagr.U, "q_k": m.q[k - 1], "qdot_k": m.qd[k - 1], "t": _TIME}
 
 
-def _check_lagrange_equation(entry):
+def _lagrange_equation(entry):
+    """Lagrange's equation for k = 1, 2 (L = T - U, d/dt along the motion) against tau_k (N m)."""
     lhs, rhs = [], []
     for k in (1, 2):
         env = {**_lagrange_env(k), "Q_k": _ne().tau[k - 1]}  # Q_k = tau_k, entry '3.2.2 Q_k'
@@ -523,7 +554,8 @@ def _check_lagrange_equation(entry):
     return verdict_of(compare(lhs, rhs), _ne().tau)
 
 
-def _check_Q(entry):
+def _generalised_force(entry):
+    """Q_k = tau_k for k = 1, 2: the generalised force of a joint angle is the joint torque (N m)."""
     lhs, rhs = [], []
     for k in (1, 2):
         # Q_k: the generalised force of Lagrange's equations (derive.dynamics.lagrange, M q'' + C q' + G
@@ -537,6 +569,7 @@ def _check_Q(entry):
 
 
 def _lagrange_tau(i: int):
+    """tau_i of derive.dynamics.lagrange, as a thunk for expect (N m)."""
     return lambda: _lagrangian().tau[i - 1]
 
 
@@ -548,7 +581,7 @@ def _naming_env() -> dict:
     return env
 
 
-def _check_naming(entry):
+def _rate_names(entry):
     """q_kdot = theta_kdot = omega_k: the names of the rate of joint k agree with the model's.
 
     The dotted names are bound to the model's rate of the joint variable (q_k = theta_k); a
@@ -572,18 +605,18 @@ def _check_naming(entry):
 
 CHECKS = {
     # e^{Sq} and the general formulas
-    "3.2.1 S": claim(_check_S),
-    "3.2.1 e^{Sq} exponent": claim(_check_exponent),
-    "3.2.1 e^{Sq}": claim(_check_exp_blocks),
-    "3.2.1 exp([omega]q)": claim(_check_rodrigues),
-    "3.2.1 b": claim(_check_b),
-    "3.2.1 v_S": claim(_check_joint_part(slice(3, 6))),
-    "3.2.1 omega_S": claim(_check_joint_part(slice(0, 3))),
-    "3.2.1 S_i": claim(_check_joint_part(slice(0, 6))),
+    "3.2.1 S": claim(_twist_order),
+    "3.2.1 e^{Sq} exponent": claim(_screw_matrix),
+    "3.2.1 e^{Sq}": claim(_exponential_blocks),
+    "3.2.1 exp([omega]q)": claim(_rodrigues_formula),
+    "3.2.1 b": claim(_exponential_translation),
+    "3.2.1 v_S": claim(_joint_screw_part(slice(3, 6))),
+    "3.2.1 omega_S": claim(_joint_screw_part(slice(0, 3))),
+    "3.2.1 S_i": claim(_joint_screw_part(slice(0, 6))),
     "3.2.1 S1": _ne_expect(lambda: _S(1)),
-    "3.2.1 [S1]": claim(_check_skew_S(1)),
+    "3.2.1 [S1]": claim(_screw_rotation_block(1)),
     "3.2.1 S2": _ne_expect(lambda: _S(2)),
-    "3.2.1 [S2]": claim(_check_skew_S(2)),
+    "3.2.1 [S2]": claim(_screw_rotation_block(2)),
     # transforms
     "3.2.1 T_{0,1} def": _ne_expect(lambda: _ne().T[0]),
     "3.2.1 M1": _ne_expect(lambda: sp.Matrix(_model().joints[0].local.home)),
@@ -591,16 +624,16 @@ CHECKS = {
     "3.2.1 T_{1,2} def": _ne_expect(lambda: _ne().T[1]),
     "3.2.1 M2": _ne_expect(lambda: sp.Matrix(_model().joints[1].local.home)),
     "3.2.1 T_{1,2}": _ne_expect(lambda: _ne().T[1]),
-    "3.2.1 T_{0,2}": claim(_check_T02),
+    "3.2.1 T_{0,2}": claim(_pose_of_frame_2),
     # outward recursion
-    "3.2.1 Ad_g": claim(_check_Ad),
+    "3.2.1 Ad_g": claim(_adjoint_matrix),
     "3.2.1 V1 def": _ne_expect(lambda: _ne().V[0]),
     "3.2.1 V1": _ne_expect(lambda: _ne().V[0]),
     "3.2.1 V2 def": _ne_expect(lambda: _ne().V[1]),
     "3.2.1 V2": _ne_expect(lambda: _ne().V[1]),
-    "3.2.1 ad_h": claim(_check_ad),
+    "3.2.1 ad_h": claim(_bracket_matrix),
     "3.2.1 a1 def": _ne_expect(lambda: _ne().a[0]),
-    "3.2.1 V0": claim(_check_V0),
+    "3.2.1 V0": claim(_base_at_rest),
     "3.2.1 a1": _ne_expect(lambda: _ne().a[0]),
     "3.2.1 V1dot def": _ne_expect(lambda: _ne().Vdot[0]),
     "3.2.1 V0dot": _ne_expect(_V0dot),
@@ -611,21 +644,21 @@ CHECKS = {
     "3.2.1 V2dot def": _ne_expect(lambda: _ne().Vdot[1]),
     "3.2.1 V2dot": _ne_expect(lambda: _ne().Vdot[1]),
     # inward recursion
-    "3.2.1 J": claim(_check_J),
-    "3.2.1 dual operators": claim(_check_duals),
+    "3.2.1 J": claim(_spatial_inertia),
+    "3.2.1 dual operators": claim(_dual_operators),
     "3.2.1 J1": _ne_expect(lambda: _J(1)),
     "3.2.1 J2": _ne_expect(lambda: _J(2)),
     "3.2.1 F2 def": _ne_expect(lambda: _ne().F[1]),
-    "3.2.1 F3": claim(_check_F3),
-    "3.2.1 ad*_h": claim(_check_adstar),
+    "3.2.1 F3": claim(_no_end_effector_wrench),
+    "3.2.1 ad*_h": claim(_dual_bracket_matrix),
     "3.2.1 ad*_{V2}": _ne_expect(lambda: spatial.ad_star(_ne().V[1])),
     "3.2.1 F2": _ne_expect(lambda: _ne().F[1]),
     "3.2.1 tau2 def": _ne_expect(lambda: _ne().tau[1]),
     "3.2.1 tau2 after F2": _ne_expect(lambda: _ne().tau[1]),
-    "3.2.1 F1 def": claim(_check_F1_def),
+    "3.2.1 F1 def": claim(_wrench_carried_to_frame_1),
     "3.2.1 Ad*_{T1,2}": _ne_expect(lambda: spatial.Ad_star(geo.inverse_transform(_ne().T[1]))),
     "3.2.1 ad*_{V1}": _ne_expect(lambda: spatial.ad_star(_ne().V[0])),
-    "3.2.1 F1": claim(_check_F1_components),
+    "3.2.1 F1": claim(_base_wrench_components),
     "tau1": _ne_expect(lambda: _ne().tau[0]),
     "f1x": _ne_expect(lambda: _ne().F[0][3]),
     "f1y": _ne_expect(lambda: _ne().F[0][4]),
@@ -634,17 +667,17 @@ CHECKS = {
     "f2y": _ne_expect(lambda: _ne().F[1][4]),
     # 3.2.2
     "3.2.2 q1": _ne_expect(lambda: _model().q[0]),
-    "3.2.2 q1dot": claim(_check_naming),
-    "3.2.2 theta1dot": claim(_check_naming),
+    "3.2.2 q1dot": claim(_rate_names),
+    "3.2.2 theta1dot": claim(_rate_names),
     "3.2.2 q2": _ne_expect(lambda: _model().q[1]),
-    "3.2.2 q2dot": claim(_check_naming),
-    "3.2.2 theta2dot": claim(_check_naming),
-    "3.2.2 Q_k": claim(_check_Q),
-    "3.2.2 Lagrange equation": claim(_check_lagrange_equation),
-    "3.2.2 T_i": claim(_check_T_general),
+    "3.2.2 q2dot": claim(_rate_names),
+    "3.2.2 theta2dot": claim(_rate_names),
+    "3.2.2 Q_k": claim(_generalised_force),
+    "3.2.2 Lagrange equation": claim(_lagrange_equation),
+    "3.2.2 T_i": claim(_koenig_kinetic_energy),
     "3.2.2 T1": _ne_expect(lambda: _kinetic(1)),
     "3.2.2 OG2": _ne_expect(lambda: _com(2)[:2, 0]),
-    "3.2.2 vG2 derivative": claim(_check_vG2_derivative),
+    "3.2.2 vG2 derivative": claim(_velocity_of_G2_wording),
     "3.2.2 v_G2^T v_G2": _ne_expect(lambda: _rates(_com(2)).dot(_rates(_com(2))), env=_energy_env),
     "3.2.2 T2": _ne_expect(lambda: _kinetic(2)),
     "3.2.2 U1": _ne_expect(lambda: _potential(1)),

@@ -14,6 +14,9 @@ their end points, duration, speed, acceleration and boundary conditions.
 The printed input data (end points, times, boundary rows, radius) are held against the
 other printed formulas they must agree with (the motion x(t), y(t), the circle), read
 from the transcription, so that a change on either side shows.
+
+The words of the verdicts (notes, errata, remarks) are data: ``sections_33.toml``
+beside this module, filled with the values these checks compute (:mod:`derive.thesis.prose`).
 """
 
 from __future__ import annotations
@@ -147,6 +150,7 @@ def _k_radicand() -> sp.Expr:
 
 
 def _k() -> sp.Expr:
+    """k = sqrt of the correct radicand: 2 l1 l2 |sin theta2| (m^2)."""
     return sp.sqrt(_k_radicand())
 
 
@@ -156,10 +160,12 @@ def _theta1() -> sp.Expr:
 
 
 def _theta2() -> sp.Expr:
+    """The relation (b): theta2 = +-atan2(k, x^2 + y^2 - l1^2 - l2^2), pm the thesis's sign (rad)."""
     return pm * sp.atan2(k, x**2 + y**2 - l1**2 - l2**2)
 
 
 def _angle_gap(a, b) -> float:
+    """|a - b| modulo 2 pi, in [0, pi] (rad)."""
     return abs(math.remainder(float(a - b), 2 * math.pi))
 
 
@@ -280,7 +286,8 @@ def _reachable_along(path: sp.Matrix, lo, hi) -> bool:
     return not inside and reach.xreplace({t: lo}) > 0
 
 
-def _k_verdict(entry: dict) -> Verdict:
+def _k_radicand_check(entry: dict) -> Verdict:
+    """k of (a), (b): its printed radicand against (2 l1 l2 sin theta2)^2 from the law of cosines (m^4)."""
     _, printed = printed_value(entry)
     radicand = _k_radicand()
     r2 = x**2 + y**2
@@ -306,7 +313,8 @@ def _k_verdict(entry: dict) -> Verdict:
                    values=values)
 
 
-def _jacobian_verdict(entry: dict) -> Verdict:
+def _jacobian_check(entry: dict) -> Verdict:
+    """The printed 2x2 J = d(X, Y)/d(theta1, theta2) (m/rad) against the engine's geometric Jacobian."""
     printed = printed_value(entry)
     derived = _jacobian()
     q1, q2 = _arm().q
@@ -368,6 +376,7 @@ def _time_range(entry: dict) -> Verdict:
 
 
 def _acceleration(entry: dict) -> Verdict:
+    """3.4, application 1: the printed tool acceleration a (m/s^2) against the second derivative of x(t), y(t)."""
     derived = _line().diff(t, 2)
     start, end = _printed("3.4 app1 P1")[0], _printed("3.4 app1 P2")[0]
     late = max(float(r) for r in sp.solve(start - t - t**2 / 2 - end, t))
@@ -383,6 +392,7 @@ def _boundary_rows() -> list:
 
 
 def _radius(entry: dict) -> Verdict:
+    """3.4, application 2: the printed radius r (m) against the distances of the boundary points from O."""
     _, printed = printed_value(entry)
     distances = sp.Matrix([sp.sqrt(row["x"]**2 + row["y"]**2) for row in _boundary_rows()])  # from O
     if not all(_reached(p) for p in CIRCLE_POINTS):
@@ -392,6 +402,7 @@ def _radius(entry: dict) -> Verdict:
 
 
 def _circle_equation(entry: dict) -> Verdict:
+    """3.4, application 2: the printed circle equation against the points (r cos phi, r sin phi)."""
     lhs, rhs = printed_value(entry)
     r, phi = symbol("r"), sp.Symbol("phi", real=True)
     on_circle = {x: r * sp.cos(phi), y: r * sp.sin(phi)}
@@ -441,6 +452,7 @@ def _half_circle() -> sp.Matrix:
 
 
 def _boundary(entry: dict) -> Verdict:
+    """3.4, application 2: a printed boundary row {t, x, y} against x(t) and the printed circle at t (s, m)."""
     printed = printed_value(entry)
     at = printed["t"]
     along = _printed("3.4 app2 x(t)").xreplace({t: at})
@@ -479,6 +491,7 @@ def _ends(parabola: sp.Expr) -> str:
 
 
 def _circle_y(entry: dict) -> Verdict:
+    """3.4, application 2: the printed y(t) against the half circle y = sqrt(r^2 - x^2) along x(t) (m)."""
     _, printed = printed_value(entry, TIME)
     path = _half_circle()
     sample = sp.Rational(3, 5)
@@ -523,11 +536,11 @@ CHECKS: dict[str, Check] = {
     "3.3 X^2+Y^2": identity(lambda: {"X": _position()[0], "Y": _position()[1]}),
     "3.3 (a)": claim(_theta1_check),
     "3.3 (b)": claim(_ik_claim(1, _theta2)),
-    "3.3 k": claim(_k_verdict),
+    "3.3 k": claim(_k_radicand_check),
     "3.3 x(t)": expect(lambda: _uniform_line()[0], TIME),
     "3.3 y(t)": expect(lambda: _uniform_line()[1], TIME),
     "3.3 t range": claim(_time_range),
-    "3.3 J": claim(_jacobian_verdict),
+    "3.3 J": claim(_jacobian_check),
     "3.3 qdot": _motion_identity(),
     "3.3 Xddot": _motion_identity(),
     "3.3 qddot": _motion_identity(),
