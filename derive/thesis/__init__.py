@@ -11,7 +11,7 @@
   the PUMA-like arm, Ke and KL), :mod:`.sections_314` (3.1.4: the quaternion method),
   :mod:`.sections_32` (3.2: the dynamics of the planar arm), :mod:`.sections_33` (3.3, 3.4:
   the validation and the trajectories);
-* ``models/``: the chains that the checks build beyond the shipped models;
+* ``model_*.toml``: the chains that the checks build beyond the shipped models;
 * :mod:`.outputs`: generated/thesis/ (diff.json, ERRATA.md, formulas.txt, formulas.tex).
 
 Built on the layers below it (algebra, models, kinematics, dynamics, reports); only the app

@@ -43,7 +43,7 @@ from derive.thesis import prose
 from derive.thesis.check import Check, Verdict, claim, entry_by_id, expect, identity, printed_value, verdict_of
 
 PROSE = prose.load(__name__)
-MODELS = Path(__file__).resolve().parent / "models"  # the chains these checks build, as model files
+HERE = Path(__file__).resolve().parent  # beside this module: model_*.toml, the chains these checks build
 
 S = symbol
 PI = sp.pi
@@ -119,7 +119,7 @@ def env_211() -> dict:
 @cache
 def wrist_matrix() -> sp.Matrix:
     """Orientation of the 3-R wrist (axes z, y, z through one point) by the engine's chain product."""
-    model = loader.load_model(MODELS / "wrist3r.toml")
+    model = loader.load_model(HERE / "model_wrist3r.toml")
     return sp.Matrix(kinematics.Ke(model))[:3, :3]
 
 

@@ -48,7 +48,7 @@ from derive.thesis.check import (Check, Verdict, claim, entry_by_id, load_entrie
                     verdict_of)
 
 PROSE = prose.load(__name__)
-MODELS = Path(__file__).resolve().parent / "models"  # the chains these checks build, as model files
+HERE = Path(__file__).resolve().parent  # beside this module: model_*.toml, the chains these checks build
 
 # --- shared values ---------------------------------------------------------------------
 
@@ -191,8 +191,8 @@ def _reference_error(number: int, meant: str) -> Check:
 
 @cache
 def _chain():
-    """The spatial 3-joint chain of models/spatial3.toml (two crossed revolute axes and a slider)."""
-    return loader.load_model(MODELS / "spatial3.toml")
+    """The spatial 3-joint chain of model_spatial3.toml (two crossed revolute axes and a slider)."""
+    return loader.load_model(HERE / "model_spatial3.toml")
 
 
 @cache
