@@ -66,7 +66,7 @@ def test_a_mismatch_without_explanation_is_refused():
     assert verdict.status == "mismatch"
     with pytest.raises(AssertionError, match="explanation"):
         check.with_prose("an entry without texts", verdict, None)
-    with pytest.raises(AssertionError, match="explanation"):
+    with pytest.raises(RuntimeError, match="needs an explanation"):
         check.run(ENTRIES[:1], {ENTRIES[0]["id"]: lambda entry: verdict}, texts={})
 
 

@@ -109,6 +109,14 @@ def test_entry_tables_name_transcribed_entries_that_their_module_checks(module):
     assert list(texts.entries) == [i for i in IDS if i in texts.entries]
 
 
+def test_a_typo_in_a_data_file_fails_the_run_naming_file_and_entry(tmp_path):
+    key = IDS[0]
+    texts = prose.read(write(tmp_path, f'[entry."{key}"]\nnote = "gives theta1 = ${{theta1_printd}} rad"\n'))
+    checks = {key: lambda entry: check.Verdict("match", 0, method="exact", values={"theta1_printed": 0.9569})}
+    with pytest.raises(RuntimeError, match=r"failed: ProseError: sections_x.toml: \[entry.*theta1_printed"):
+        check.run([check.entry_by_id(key)], checks, texts={key: texts})
+
+
 def test_an_entry_table_in_the_wrong_file_is_refused(monkeypatch):
     wrong = prose.Prose(Path("sections_2.toml"), {}, {"Ke(1,3)": {"note": "x"}}, {})
     monkeypatch.setattr(prose, "load", lambda module: wrong)

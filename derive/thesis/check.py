@@ -290,11 +290,12 @@ def run(entries: list[dict] | None = None, checks: Mapping[str, Check] | None = 
         progress(entry["id"])
         try:
             verdict = checks[entry["id"]](entry)
-        except Exception as exc:
+            if not isinstance(verdict, Verdict):
+                raise TypeError(f"returned {type(verdict).__name__}, not a Verdict")
+            verdict = with_prose(entry["id"], verdict, texts.get(entry["id"]))
+        except Exception as exc:  # a bug of the checker or of its data files, not of the thesis
             raise RuntimeError(f"thesis check {entry['id']!r} failed: {type(exc).__name__}: {exc}") from exc
-        if not isinstance(verdict, Verdict):
-            raise TypeError(f"thesis check {entry['id']!r} returned {type(verdict).__name__}")
-        out.append(Result(entry, with_prose(entry["id"], verdict, texts.get(entry["id"]))))
+        out.append(Result(entry, verdict))
     return out
 
 
