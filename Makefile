@@ -30,7 +30,8 @@ octave:
 test: $(STAMP) octave
 	$(PY) -m pytest -q -n auto --dist loadfile
 
-# Everything but the cases marked slow (the wheel build, the kill test, long chains): the edit loop.
+# Everything but the cases marked @pytest.mark.slow (long variants of behaviours a fast case covers too:
+# 7-joint chains, the PUMA's exact rank, the wheel build, the kill test): the edit loop, under 2 min on 2 cores.
 test-fast: $(STAMP) octave
 	$(PY) -m pytest -q -n auto --dist loadfile -m "not slow"
 

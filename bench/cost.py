@@ -10,56 +10,22 @@ bounded factor (2^k); an exponential one as a factor that grows with n.
 from __future__ import annotations
 
 import math
-import random
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
+# the chain generator is shared with the cost guard of the tests (tests/test_cost.py)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from reference.chains import generic_chain_text  # noqa: E402
+
 SIZES = (6, 12, 24, 48)
-SEED = 16
 COMMANDS = {
     "show": lambda model, out: ["show", model],
     "fk": lambda model, out: ["fk", model],
     "emit fk,tau": lambda model, out: ["emit", model, "--quantities", "fk,tau", "--out", out],
 }
-
-
-def _num(x: float) -> str:
-    return repr(round(x, 3))
-
-
-def generic_chain_text(n: int, seed: int = SEED, zero_mass: tuple[int, ...] = ()) -> str:
-    """TOML of an n-joint chain with nothing special about it: joint j (0-based) is
-    prismatic with probability 1/4, its axis a random direction (three decimals, normalised
-    on load), its home offset random in ±0.5 m and its home rpy random in ±3.1 rad (three
-    decimals: cos and sin of them are transcendental), with a random physical link.  Links
-    whose index is in ``zero_mass`` carry no mass and no inertia.  Each chain extends the
-    shorter ones of the same seed."""
-    rng = random.Random(seed)
-    lines = [f'id = "generic{n}"']
-    for j in range(n):
-        kind = "prismatic" if rng.random() < 0.25 else "revolute"
-        axis = [rng.uniform(-1, 1) for _ in range(3)]
-        if max(abs(a) for a in axis) < 0.1:
-            axis[0] = 1.0
-        xyz = [rng.uniform(-0.5, 0.5) for _ in range(3)]
-        rpy = [rng.uniform(-3.1, 3.1) for _ in range(3)]
-        mass = rng.uniform(0.5, 5)
-        com = [rng.uniform(-0.2, 0.2) for _ in range(3)]
-        a, b = rng.uniform(0.01, 0.1), rng.uniform(0.01, 0.1)  # principal moments: a + b > c > |a - b|
-        c = (a + b) * rng.uniform(0.55, 0.95)
-        if j in zero_mass:
-            link = "mass = 0"
-        else:
-            link = (f"mass = {_num(mass)}, com = [{', '.join(map(_num, com))}], inertia = "
-                    f"{{ ixx = {a:.4f}, iyy = {b:.4f}, izz = {c:.4f} }}")
-        lines += ["[[joints]]", f'name = "j{j + 1}"', f'type = "{kind}"',
-                  f"local = {{ axis = [{', '.join(map(_num, axis))}], xyz = [{', '.join(map(_num, xyz))}], "
-                  f"rpy = [{', '.join(map(_num, rpy))}] }}",
-                  f"link = {{ {link} }}"]
-    return "\n".join(lines) + "\n"
 
 
 def run(argv: list[str], timeout: float | None = None) -> float:

@@ -22,13 +22,23 @@ from derive.models.model import numeric
 from derive.algebra.program import Program, lambdify
 from derive.dynamics.regressor import parametrised, regressor
 from derive.algebra.trig import trig_equal
-from test_fast_recursion import RPR
+from reference.chains import RPR, random_dh_chain, random_local_chain
+from reference.pinocchio import pinocchio_model
+from reference.rnea import rnea_np
+from reference.serial_chain import num_chain
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _model(which):
     return load_model_text(RPR, "<rpr>") if which == "rpr" else numeric(load(which))
+
+
+@pytest.fixture(scope="module")
+def puma(shipped):
+    """The numeric PUMA 560 and its base parameters, found once for the tests that read them."""
+    model = shipped("puma560", numbers=True)
+    return model, base_parameters(model)
 
 
 def _svd_rank(W) -> int:
@@ -122,8 +132,13 @@ def test_base_regressor_at_random_states(which):
     assert worst < 1e-10, worst
 
 
-@pytest.mark.parametrize("which, expected", [("thesis_planar2", 6), ("siciliano_planar2", 7), ("puma560", 36),
-                                             ("rpr", None)])
+# Expected counts: the planar 2R arm's 6 (ZZR1, MXR1, MY1, ZZ2, MX2, MY2: Khalil & Dombre's regrouping,
+# see test_thesis_arm_groups_as_in_the_textbooks); Siciliano's arm with motors 7, one more for the rotor
+# inertia IA2 of motor 2, whose spin q̇1 + kr2 q̇2 no link parameter carries (IA1 groups into ZZR1 with
+# kr1²); the PUMA 560's 36, the rank of Pinocchio's regressor (test below).  The PUMA's rank is the long
+# variant: its count is checked against Pinocchio's regressor in make test-fast too.
+@pytest.mark.parametrize("which, expected", [("thesis_planar2", 6), ("siciliano_planar2", 7),
+                                             pytest.param("puma560", 36, marks=pytest.mark.slow), ("rpr", None)])
 def test_count_is_the_rank_of_a_stacked_regressor(which, expected):
     model = _model(which)
     bp = base_parameters(model)
@@ -142,18 +157,16 @@ def test_count_is_the_rank_of_a_stacked_regressor(which, expected):
         assert bp.count == expected
 
 
-def test_puma_count_matches_pinocchio_regressor_rank():
+def test_puma_count_matches_pinocchio_regressor_rank(puma):
     """Pinocchio's computeJointTorqueRegressor, stacked at 200 states: its rank is our count (36)."""
     pin = pytest.importorskip("pinocchio")
-    from test_dynamics_reference import pinocchio_model
-
-    model = numeric(load("puma560"))
+    model, bp = puma
     pm = pinocchio_model(model)
     data = pm.createData()
     rng = np.random.default_rng(7)
     W = np.vstack([pin.computeJointTorqueRegressor(pm, data, *(rng.uniform(-np.pi, np.pi, 6) for _ in range(3)))
                    for _ in range(200)])
-    assert _svd_rank(W) == base_parameters(model).count == 36
+    assert _svd_rank(W) == bp.count == 36
 
 
 @pytest.mark.slow
@@ -198,11 +211,11 @@ def test_urdf_with_rpy_takes_the_numeric_route(tmp_path):
         base_parameters(model, method="exact")
 
 
-def test_formula_text_and_report():
-    model = numeric(load("puma560"))
-    bp = base_parameters(model)
+def test_formula_text_and_report(puma):
+    model, bp = puma
     text = {b.name: formula_text(bp, k) for k, b in enumerate(bp.base)}
-    # a2 = 0.4318 m moves M3..M6 into link 2 at a2: coefficient a2² = 0.18645124, exact decimals
+    # a2 = 0.4318 m (the PUMA's DH table, derive/models/puma560.toml: Corke & Armstrong-Hélouvry 1994)
+    # moves M3..M6 into link 2 at a2: coefficient a2² = 0.18645124, exact decimals
     assert text["MXR2"] == "MX2 + 0.4318*M3 + 0.4318*M4 + 0.4318*M5 + 0.4318*M6"
     assert "0.18645124*M3" in text["ZZR2"]
     md = markdown(model, bp)
@@ -297,13 +310,12 @@ def test_last_link_groups_as_khalil():
             assert sp.simplify(beta.get(dependent, 0) - want) == 0, (target, dependent)
 
 
-@pytest.mark.parametrize("seed", range(8))
+# Seeds 2 and 5 are the 4-joint chains: long variants of the 2- and 3-joint ones (both routes, both forms).
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.slow) if s in (2, 5) else s for s in range(8)])
 def test_random_chains(seed):
     """Random chains of 2-4 R and P joints, random axes and home rotations (rational ones take the
     exact route, π/3 or π/4 the floating-point one): the count is the rank of 150 stacked
     regressors and Y π = Y_b β(π) for random π at random states."""
-    from test_dynamics_reference import random_dh_chain, random_local_chain
-
     make = random_local_chain if seed % 2 == 0 else random_dh_chain
     model = load_model_text(make(100 + seed, 2 + seed % 3), f"<random {seed}>")
     program = Program()
@@ -324,16 +336,14 @@ def test_random_chains(seed):
     assert worst < 1e-9, (worst, bp.exact)
 
 
-def test_identification_recovers_the_base_parameters():
+def test_identification_recovers_the_base_parameters(puma):
     """What the base regressor is for: torques of the PUMA 560 at 300 random states, from the
     independent numpy recursion, identify β by least squares through Y_b — exactly without noise,
     and within the noise's statistics with 1 % torque noise (the standard parameters could not be:
     the full Y has rank 36 of 60)."""
-    from test_dynamics_reference import num_chain, rnea_np
-
-    model = numeric(load("puma560"))
+    model, found = puma
     program = Program()
-    Yb, bp = base_regressor(model, program)
+    Yb, bp = base_regressor(model, program, bp=found)
     args = list(model.q) + list(model.qd) + list(model.qdd)
     f = lambdify(program, args, Yb)
     ch = num_chain(model)

@@ -1,4 +1,4 @@
-"""No exponential cost: the 24-joint generic chain of bench/cost.py through the command line.
+"""No exponential cost: the 24-joint generic chain (reference/chains.py, as bench/cost.py) through the command line.
 
 A guard against blow-ups, not a speed test: `show`, `fk` (every method) and
 `emit --quantities fk,tau` must finish within TIMEOUT seconds together, each in a fresh
@@ -27,11 +27,12 @@ import sympy as sp
 import pytest
 
 from derive.models.loader import load_model_text
-from test_dynamics_reference import fk_np, num_chain, rnea_np
+from reference.chains import generic_chain_text
+from reference.fk import fk_np
+from reference.rnea import rnea_np
+from reference.serial_chain import num_chain
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "bench"))
-from cost import generic_chain_text  # noqa: E402
 
 N = 24
 TIMEOUT = 120.0  # seconds for the three commands together; they take a fraction of it

@@ -18,8 +18,11 @@ from derive.models.loader import load, load_model_text
 from derive.models.model import numeric, substitute
 from derive.algebra.program import Program, lambdify
 from derive.algebra.trig import trig_equal
-from test_dynamics_reference import num_chain, pinocchio_model, rnea_np
-from test_fast_recursion import RPR
+from reference.chains import RPR
+from reference.finite_differences import directional_derivative, jacobian
+from reference.pinocchio import pinocchio_model
+from reference.rnea import rnea_np
+from reference.serial_chain import num_chain
 
 
 def _model(which):
@@ -42,16 +45,8 @@ def test_closed_forms_are_the_derivatives_symbolically(model_id):
     assert trig_equal(Jd, sum((J.diff(q) * v for q, v in zip(model.q, model.qd)), sp.zeros(*J.shape)))
 
 
-def _central(f, x, h=1e-6):
-    cols = []
-    for k in range(len(x)):
-        e = np.zeros(len(x))
-        e[k] = h
-        cols.append((f(x + e) - f(x - e)) / (2 * h))
-    return np.array(cols).T
-
-
-@pytest.mark.parametrize("which", ["puma560", "siciliano_planar2", "rpr"])
+# The PUMA is the long variant: its derivatives are checked against Pinocchio's below, in make test-fast too.
+@pytest.mark.parametrize("which", [pytest.param("puma560", marks=pytest.mark.slow), "siciliano_planar2", "rpr"])
 def test_derivatives_match_central_differences(which):
     model = _model(which)
     n = model.dof
@@ -71,7 +66,7 @@ def test_derivatives_match_central_differences(which):
     for _ in range(30):
         x = rng.uniform(-2, 2, 3 * n)
         got = np.hstack([np.asarray(m, float) for m in f(*x)])
-        want = _central(tau, x)[:, :2 * n]
+        want = jacobian(tau, x, h=1e-6)[:, :2 * n]
         worst = max(worst, np.max(np.abs(got - want)) / max(1.0, np.max(np.abs(want))))
     assert worst < 1e-7, worst
 
@@ -111,8 +106,7 @@ def test_jacobian_dot_matches_central_differences(which):
     worst = 0.0
     for _ in range(30):
         q, v = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n)
-        h = 1e-6
-        want = (np.asarray(J(*(q + h * v)), float) - np.asarray(J(*(q - h * v)), float)) / (2 * h)
+        want = directional_derivative(lambda x: J(*x), q, v, h=1e-6)  # J̇ = Σ ∂J/∂q_k q̇_k
         got = np.asarray(Jd(q, v), float)
         worst = max(worst, np.max(np.abs(got - want)) / max(1.0, np.max(np.abs(want))))
     assert worst < 1e-7, worst

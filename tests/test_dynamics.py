@@ -4,10 +4,10 @@ structural properties of the equations of motion.
 Exact proofs use derive.algebra.trig (reduction modulo cos² + sin² − 1).  Expected
 closed forms are the thesis's printed ones (3.2.1, 3.2.2) and Siciliano's
 (7.3.2), typed in; the numeric checks of 6- and 7-DOF chains use a Lagrangian
-built here with CasADi's automatic differentiation from the raw model numbers.
+built with CasADi's automatic differentiation from the raw model numbers
+(tests/reference/lagrange.py).
 """
 
-import casadi as ca
 import numpy as np
 import pytest
 import sympy as sp
@@ -23,6 +23,9 @@ from derive.models.model import numeric
 from derive.algebra.program import Program, lambdify
 from derive.dynamics.newton_euler import rnea
 from derive.algebra.trig import trig_equal, trig_is_zero
+from reference.compare import rel_err
+from reference.finite_differences import directional_derivative
+from reference.lagrange import lagrange_casadi
 
 
 def thesis_names(model):
@@ -240,56 +243,6 @@ def test_siciliano_with_motors_is_the_book_model():
 
 
 # -- 6- and 7-DOF chains, numerically, against an AD Lagrangian -------------------
-def casadi_lagrange_tau(model):
-    """τ by Lagrange's equations with CasADi AD, from the model's numbers only."""
-    n = model.dof
-    q, qd, qdd = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("qdd", n)
-    num = lambda M: np.array(sp.Matrix(M).evalf(), dtype=float)  # noqa: E731
-    g = num(model.gravity).ravel()
-
-    def rot(axis, angle):
-        k = ca.DM(axis)
-        K = ca.skew(k)
-        return ca.SX.eye(3) + ca.sin(angle) * K + (1 - ca.cos(angle)) * K @ K
-
-    def pose(R, p):
-        return ca.vertcat(ca.horzcat(R, p), ca.DM([[0, 0, 0, 1]]))
-
-    T, Tprev = ca.SX.eye(4), ca.SX.eye(4)
-    KE, U = 0, 0
-    for i, j in enumerate(model.joints):
-        axis = num(j.local.axis).ravel()
-        home = ca.DM(num(j.local.home))
-        motion = pose(rot(axis, q[i]), ca.DM.zeros(3)) if j.revolute else pose(ca.DM.eye(3), ca.DM(axis) * q[i])
-        Tprev, T = T, T @ home @ motion
-        P = T @ ca.DM(num(j.link.frame))
-        R, p = P[:3, :3], P[:3, 3]
-        mass = float(j.link.mass)
-        h = ca.DM(num(j.link.first_moment))
-        Io = ca.DM(num(j.link.inertia_origin))
-        w_body = ca.vertcat(*[0.5 * (ca.mtimes(R.T, ca.jtimes(R, q, qd)))[a, b] -
-                              0.5 * (ca.mtimes(R.T, ca.jtimes(R, q, qd)))[b, a] for a, b in ((2, 1), (0, 2), (1, 0))])
-        v_origin_body = R.T @ ca.jtimes(p, q, qd)
-        KE += 0.5 * (ca.dot(w_body, Io @ w_body) + mass * ca.dot(v_origin_body, v_origin_body)
-                     + 2 * ca.dot(v_origin_body, ca.cross(w_body, h)))
-        U -= ca.dot(ca.DM(g), R @ h + mass * p)
-        if j.motor is not None:
-            k, Im, mm = (float(x) for x in (j.motor.gear_ratio, j.motor.rotor_inertia, j.motor.mass))
-            Ph = Tprev @ home
-            Rh, ph = Ph[:3, :3], Ph[:3, 3]
-            w_parent = ca.vertcat(*[0.5 * (ca.mtimes(Rh.T, ca.jtimes(Rh, q, qd)))[a, b] -
-                                    0.5 * (ca.mtimes(Rh.T, ca.jtimes(Rh, q, qd)))[b, a]
-                                    for a, b in ((2, 1), (0, 2), (1, 0))])
-            spin = ca.dot(ca.DM(axis), w_parent) + k * qd[i]
-            v_motor = ca.jtimes(ph, q, qd)
-            KE += 0.5 * Im * spin**2 + 0.5 * mm * ca.dot(v_motor, v_motor)
-            U -= mm * ca.dot(ca.DM(g), ph)
-    L = KE - U
-    dL_dqd = ca.gradient(L, qd)
-    tau = ca.jtimes(dL_dqd, q, qd) + ca.jtimes(dL_dqd, qd, qdd) - ca.gradient(L, q)
-    return ca.Function("tau", [q, qd, qdd], [tau])
-
-
 def _random_chain_text(rng, n):
     axes = ["[1, 0, 0]", "[0, 1, 0]", "[0, 0, 1]", '["3/5", "4/5", 0]', '["2/3", "-1/3", "2/3"]']
     angles = ['"pi/2"', '"-pi/2"', '"pi/3"', "0"]
@@ -311,23 +264,19 @@ def _random_chain_text(rng, n):
     return "\n".join(lines) + "\n"
 
 
-def _relative(a, b):
-    return np.max(np.abs(a - b)) / max(1.0, np.max(np.abs(b)))
-
-
 @pytest.mark.parametrize("n, seed", [(6, 1), (7, 2)])
 def test_newton_euler_equals_ad_lagrangian_numerically(n, seed):
     rng = np.random.default_rng(seed)
     model = load_model_text(_random_chain_text(rng, n))
     P = Program()
     ours = lambdify(P, [model.q, model.qd, model.qdd], dyn.tau(model, program=P))
-    reference = casadi_lagrange_tau(model)
+    reference = lagrange_casadi(model)
     worst = 0.0
     for _ in range(100):
         q, qd, qdd = rng.uniform(-np.pi, np.pi, n), rng.uniform(-2, 2, n), rng.uniform(-3, 3, n)
         a = np.asarray(ours(q, qd, qdd), float).ravel()
         b = np.asarray(reference(q, qd, qdd)).ravel()
-        worst = max(worst, _relative(a, b))
+        worst = max(worst, rel_err(a, b))
     assert worst < 1e-9, worst
 
 
@@ -338,17 +287,16 @@ def test_puma560_properties_numerically():
     C = lambdify(P, [m.q, m.qd], dyn.coriolis_matrix(m, program=P))
     G = lambdify(P, [m.q], dyn.gravity_vector(m, program=P))
     tau = lambdify(P, [m.q, m.qd, m.qdd], dyn.tau(m, program=P))
-    reference = casadi_lagrange_tau(m)
+    reference = lagrange_casadi(m)
     rng = np.random.default_rng(7)
-    h = 1e-6
     for _ in range(100):
         q, qd, qdd = rng.uniform(-np.pi, np.pi, 6), rng.uniform(-2, 2, 6), rng.uniform(-3, 3, 6)
         Mq = np.asarray(M(q), float)
         assert np.allclose(Mq, Mq.T, atol=1e-12)
         assert np.linalg.eigvalsh(Mq).min() > 0
-        Mdot = (np.asarray(M(q + h * qd), float) - np.asarray(M(q - h * qd), float)) / (2 * h)
+        Mdot = directional_derivative(M, q, qd, h=1e-6)
         N = Mdot - 2 * np.asarray(C(q, qd), float)
         assert np.max(np.abs(N + N.T)) < 1e-7
         t = np.asarray(tau(q, qd, qdd), float).ravel()
-        assert _relative(t, Mq @ qdd + np.asarray(C(q, qd), float) @ qd + np.asarray(G(q), float).ravel()) < 1e-12
-        assert _relative(t, np.asarray(reference(q, qd, qdd)).ravel()) < 1e-9
+        assert rel_err(t, Mq @ qdd + np.asarray(C(q, qd), float) @ qd + np.asarray(G(q), float).ravel()) < 1e-12
+        assert rel_err(t, np.asarray(reference(q, qd, qdd)).ravel()) < 1e-9

@@ -3,14 +3,16 @@
 Our symbolic τ (derive.dynamics / derive.dynamics.newton_euler), M and G are lambdified and
 compared at random states with
 
-1. an independent plain-numpy implementation written here from the textbook
-   (Luh–Walker–Paul vector recursive Newton–Euler in body frames, Featherstone's
-   composite-rigid-body algorithm for M, and G as the gradient of the potential
-   energy through the geometric Jacobian), fed only with the float numbers of
+1. the independent plain-numpy references of tests/reference/, written from the
+   textbooks (Luh–Walker–Paul vector recursive Newton–Euler in body frames,
+   reference/rnea.py; Featherstone's composite-rigid-body algorithm for M,
+   reference/crba.py; G as the gradient of the potential energy through the
+   geometric Jacobian, reference/gravity.py), fed only with the float numbers of
    the model description (home poses, axes, joint types, link data, tool,
-   gravity);
+   gravity; reference/serial_chain.py);
 2. Pinocchio, with a ``pinocchio.Model`` built from the same model description
-   (joint placements, joint axes, link inertias and gravity of our Model).
+   (joint placements, joint axes, link inertias and gravity of our Model;
+   reference/pinocchio.py).
 
 Models: the PUMA 560 (standard DH, link data in DH frames), the Siciliano
 two-link arm without motors, and seeded random 6- and 7-DOF chains (mixed
@@ -27,7 +29,6 @@ from __future__ import annotations
 import math
 import zlib
 from dataclasses import dataclass, field
-from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -40,23 +41,17 @@ from derive.models.model import Model, inertial_symbols, numeric, symbolic_inert
 from derive.algebra.program import Program, as_identifiers
 from sympy.printing.numpy import NumPyPrinter
 from derive.dynamics.newton_euler import rnea
-
-try:
-    import pinocchio as pin
-except ImportError:  # pragma: no cover - pinocchio is an optional reference
-    pin = None
-
-needs_pinocchio = pytest.mark.skipif(pin is None, reason="pinocchio is not installed")
+from reference.chains import random_dh_chain, random_local_chain
+from reference.compare import rel_err
+from reference.crba import crba_np
+from reference.gravity import gravity_np
+from reference.pinocchio import needs_pinocchio, pin, pin_mass_matrix, pin_tau_wrench, pinocchio_model
+from reference.rnea import rnea_np
+from reference.serial_chain import NumChain, num_chain, skew, to_float
 
 TOL = 1e-9
 STATES = 100
 RESULTS: dict[tuple[str, str, str], float] = {}  # (model, quantity, reference) -> max relative error
-
-
-def rel_err(a, b) -> float:
-    """max|a − b| / max(1, max|b|)."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
 
 
 def _record(model: str, quantity: str, reference: str, errors: list[float]) -> float:
@@ -66,317 +61,11 @@ def _record(model: str, quantity: str, reference: str, errors: list[float]) -> f
     return worst
 
 
-# =============================================================================
-# Independent numpy implementation (nothing from derive.rnea/spatial/dynamics)
-# =============================================================================
-
-def _f(x) -> np.ndarray:
-    """A SymPy matrix (or expression) as floats."""
-    return np.array(sp.Matrix(x).evalf(), dtype=float) if isinstance(x, sp.MatrixBase) else float(sp.N(x))
-
-
-def _skew(w) -> np.ndarray:
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
-def _rodrigues(axis, angle) -> np.ndarray:
-    K = _skew(axis)
-    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
-
-
-def _hom(R, p) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, p
-    return T
-
-
-@dataclass
-class NumChain:
-    """Float data of a serial chain; link data already in the joint frames."""
-
-    revolute: list[bool] = field(default_factory=list)
-    R_home: list[np.ndarray] = field(default_factory=list)
-    p_home: list[np.ndarray] = field(default_factory=list)
-    axis: list[np.ndarray] = field(default_factory=list)
-    mass: list[float] = field(default_factory=list)
-    h: list[np.ndarray] = field(default_factory=list)  # first moment m c about the joint origin
-    I_o: list[np.ndarray] = field(default_factory=list)  # inertia about the joint origin
-    tool: np.ndarray = field(default_factory=lambda: np.eye(4))
-    gravity: np.ndarray = field(default_factory=lambda: np.zeros(3))
-
-    @property
-    def n(self) -> int:
-        return len(self.revolute)
-
-
-def num_chain(model: Model) -> NumChain:
-    """Floats from the model description: home pose, axis, type, ten link parameters, frame."""
-    model = numeric(model)
-    ch = NumChain(tool=_f(model.tool), gravity=_f(model.gravity).ravel())
-    for j in model.joints:
-        ch.revolute.append(j.type == "revolute")
-        ch.R_home.append(_f(j.local.rotation))
-        ch.p_home.append(_f(j.local.xyz).ravel())
-        ch.axis.append(_f(j.local.axis).ravel())
-        link = j.link
-        m = _f(link.mass)
-        h_p, I_p, F = _f(link.first_moment).ravel(), _f(link.inertia_origin), _f(link.frame)
-        Rf, pf = F[:3, :3], F[:3, 3]
-        # Parameter frame P (origin pf, axes Rf) -> joint frame O:
-        # h_O = Rf h_P + m pf;  I_O = Rf I_P Rfᵀ − m[pf]² − [pf][Rf h_P] − [Rf h_P][pf]
-        hr = Rf @ h_p
-        P, H = _skew(pf), _skew(hr)
-        ch.mass.append(m)
-        ch.h.append(hr + m * pf)
-        ch.I_o.append(Rf @ I_p @ Rf.T - m * P @ P - P @ H - H @ P)
-    return ch
-
-
-def joint_transform(ch: NumChain, i: int, qi: float) -> tuple[np.ndarray, np.ndarray]:
-    """Rotation and origin of frame i in frame i−1 at joint value qi."""
-    if ch.revolute[i]:
-        return ch.R_home[i] @ _rodrigues(ch.axis[i], qi), ch.p_home[i]
-    return ch.R_home[i], ch.p_home[i] + ch.R_home[i] @ (ch.axis[i] * qi)
-
-
-def fk_np(ch: NumChain, q) -> tuple[list[np.ndarray], np.ndarray]:
-    out, T = [], np.eye(4)
-    for i in range(ch.n):
-        T = T @ _hom(*joint_transform(ch, i, q[i]))
-        out.append(T)
-    return out, T @ ch.tool
-
-
-def rnea_np(ch: NumChain, q, qd, qdd, gravity=None, wrench_tool=None) -> np.ndarray:
-    """Luh–Walker–Paul recursive Newton–Euler, every quantity in the body frames.
-
-    ω_i, ω̇_i, and the linear acceleration of the frame origin v̇_i; gravity by
-    a fictitious base acceleration −g.  Link forces about the frame origin with
-    the first moment h = m c:  f = m v̇ + ω̇×h + ω×(ω×h),
-    n = I_o ω̇ + ω×(I_o ω) + h×v̇.  ``wrench_tool`` = (moment, force) the end
-    effector exerts on its environment, in the tool frame.
-    """
-    g = ch.gravity if gravity is None else np.asarray(gravity, float)
-    n = ch.n
-    w, wd, vd = np.zeros(3), np.zeros(3), -g
-    Rs, ps, f_link, n_link = [], [], [], []
-    for i in range(n):
-        R, p = joint_transform(ch, i, q[i])
-        E = R.T
-        vd = E @ (vd + np.cross(wd, p) + np.cross(w, np.cross(w, p)))
-        w_in, wd_in = E @ w, E @ wd
-        a = ch.axis[i]
-        if ch.revolute[i]:
-            w = w_in + a * qd[i]
-            wd = wd_in + a * qdd[i] + np.cross(w_in, a * qd[i])
-        else:
-            w, wd = w_in, wd_in
-            vd = vd + a * qdd[i] + 2.0 * np.cross(w, a * qd[i])
-        m, h, I = ch.mass[i], ch.h[i], ch.I_o[i]
-        f_link.append(m * vd + np.cross(wd, h) + np.cross(w, np.cross(w, h)))
-        n_link.append(I @ wd + np.cross(w, I @ w) + np.cross(h, vd))
-        Rs.append(R), ps.append(p)
-    if wrench_tool is None:
-        f_next, n_next = np.zeros(3), np.zeros(3)
-    else:
-        Rt, pt = ch.tool[:3, :3], ch.tool[:3, 3]
-        f_next = Rt @ np.asarray(wrench_tool[3:], float)
-        n_next = Rt @ np.asarray(wrench_tool[:3], float) + np.cross(pt, f_next)
-    R_next, p_next = np.eye(3), np.zeros(3)
-    tau = np.zeros(n)
-    for i in reversed(range(n)):
-        fc = R_next @ f_next
-        f_i = f_link[i] + fc
-        n_i = n_link[i] + R_next @ n_next + np.cross(p_next, fc)
-        tau[i] = ch.axis[i] @ (n_i if ch.revolute[i] else f_i)
-        f_next, n_next, R_next, p_next = f_i, n_i, Rs[i], ps[i]
-    return tau
-
-
-def crba_np(ch: NumChain, q) -> np.ndarray:
-    """Featherstone's composite-rigid-body algorithm, 6D vectors ordered (ω, v).
-
-    ⁱX_{i−1} = [[E, 0], [−E[p], E]] with E = Rᵀ, spatial inertia about the frame
-    origin [[I_o, [h]], [−[h], m 1]], motion subspace (a, 0) or (0, a).
-    """
-    n = ch.n
-    X, S, Ic = [], [], []
-    for i in range(n):
-        R, p = joint_transform(ch, i, q[i])
-        E = R.T
-        Xi = np.zeros((6, 6))
-        Xi[:3, :3], Xi[3:, 3:], Xi[3:, :3] = E, E, -E @ _skew(p)
-        X.append(Xi)
-        a = ch.axis[i]
-        S.append(np.concatenate([a, np.zeros(3)]) if ch.revolute[i] else np.concatenate([np.zeros(3), a]))
-        H = _skew(ch.h[i])
-        I6 = np.zeros((6, 6))
-        I6[:3, :3], I6[:3, 3:], I6[3:, :3], I6[3:, 3:] = ch.I_o[i], H, -H, ch.mass[i] * np.eye(3)
-        Ic.append(I6)
-    for i in reversed(range(1, n)):
-        Ic[i - 1] = Ic[i - 1] + X[i].T @ Ic[i] @ X[i]
-    M = np.zeros((n, n))
-    for i in range(n):
-        F = Ic[i] @ S[i]
-        M[i, i] = S[i] @ F
-        j = i
-        while j > 0:
-            F = X[j].T @ F
-            j -= 1
-            M[i, j] = M[j, i] = S[j] @ F
-    return M
-
-
-def gravity_np(ch: NumChain, q) -> np.ndarray:
-    """G = ∂U/∂q with U = −Σ_k gᵀ (m_k c_k), by the geometric Jacobian in the base frame."""
-    T, _ = fk_np(ch, q)
-    g = ch.gravity
-    mc = [T[k][:3, :3] @ ch.h[k] + ch.mass[k] * T[k][:3, 3] for k in range(ch.n)]  # m_k c_k in base
-    G = np.zeros(ch.n)
-    for i in range(ch.n):
-        z, o = T[i][:3, :3] @ ch.axis[i], T[i][:3, 3]
-        for k in range(i, ch.n):
-            d = np.cross(z, mc[k] - ch.mass[k] * o) if ch.revolute[i] else ch.mass[k] * z
-            G[i] -= g @ d
-    return G
-
-
-# =============================================================================
-# Pinocchio model built from our model description
-# =============================================================================
-
-_UNIT = {(1.0, 0.0, 0.0): "X", (0.0, 1.0, 0.0): "Y", (0.0, 0.0, 1.0): "Z"}
-
-
-def _pin_joint(revolute: bool, axis: np.ndarray):
-    letter = _UNIT.get(tuple(float(x) for x in axis))
-    if letter is not None:
-        return getattr(pin, f"JointModel{'R' if revolute else 'P'}{letter}")()
-    return pin.JointModelRevoluteUnaligned(axis) if revolute else pin.JointModelPrismaticUnaligned(axis)
-
-
-def _pin_inertia(link) -> "pin.Inertia":
-    """Mass, centre of mass and inertia about it, moved from the link's parameter frame
-    into the joint frame (from the com/inertia as written, not the ten parameters)."""
-    F = _f(link.frame)
-    Rf, pf = F[:3, :3], F[:3, 3]
-    c = Rf @ _f(link.com).ravel() + pf
-    Ic = Rf @ _f(link.inertia) @ Rf.T
-    return pin.Inertia(_f(link.mass), c, Ic)
-
-
-def pinocchio_model(model: Model):
-    model = numeric(model)
-    pm = pin.Model()
-    pm.name = model.id
-    pm.gravity = pin.Motion(_f(model.gravity).ravel(), np.zeros(3))  # (linear, angular): acceleration
-    parent = 0
-    for j in model.joints:
-        placement = pin.SE3(_f(j.local.rotation), _f(j.local.xyz).ravel())
-        jid = pm.addJoint(parent, _pin_joint(j.type == "revolute", _f(j.local.axis).ravel()), placement, j.name)
-        pm.appendBodyToJoint(jid, _pin_inertia(j.link), pin.SE3.Identity())
-        parent = jid
-    tool = _f(model.tool)
-    pm.addFrame(pin.Frame("tool", parent, pin.SE3(tool[:3, :3], tool[:3, 3]), pin.FrameType.OP_FRAME))
-    return pm
-
-
-def pin_mass_matrix(pm, data, q) -> np.ndarray:
-    M = np.array(pin.crba(pm, data, q))
-    return np.triu(M) + np.triu(M, 1).T  # some versions fill only the upper triangle
-
-
-def pin_tau_wrench(pm, data, q, wrench_frame_n) -> np.ndarray:
-    """τ at rest from a wrench (moment, force) the end effector exerts on the environment,
-    given in joint frame n: Pinocchio takes the force applied *to* the body."""
-    fext = [pin.Force.Zero() for _ in range(pm.njoints)]
-    fext[-1] = pin.Force(-wrench_frame_n[3:], -wrench_frame_n[:3])
-    zero = np.zeros(pm.nv)
-    return np.array(pin.rnea(pm, data, q, zero, zero, fext)) - np.array(pin.computeGeneralizedGravity(pm, data, q))
-
-
-# =============================================================================
-# Models
-# =============================================================================
-
-AXES = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (-1, 0, 0), (0, 0, -1), ("3/5", "4/5", 0), (0, "-3/5", "4/5"),
-        ("2/3", "1/3", "-2/3"), ("2/7", "-3/7", "6/7"), ("1/9", "4/9", "8/9")]
-ANGLES = ["0", "pi/2", "-pi/2", "pi", "pi/3", "-pi/6", "pi/4", "2*pi/3"]
-
-
-def _fr(x: Fraction) -> str:
-    return f'"{x.numerator}/{x.denominator}"'
-
-
-def _vec(xs) -> str:
-    return "[" + ", ".join(x if isinstance(x, str) and x.startswith('"') else f'"{x}"' for x in xs) + "]"
-
-
-def _rational_rotation(rng) -> np.ndarray:
-    """An exact rotation from an integer quaternion (entries are Fractions)."""
-    while True:
-        w, x, y, z = (int(v) for v in rng.integers(-3, 4, 4))
-        n2 = w * w + x * x + y * y + z * z
-        if n2:
-            break
-    R = [[w*w + x*x - y*y - z*z, 2*(x*y - w*z), 2*(x*z + w*y)],
-         [2*(x*y + w*z), w*w - x*x + y*y - z*z, 2*(y*z - w*x)],
-         [2*(x*z - w*y), 2*(y*z + w*x), w*w - x*x - y*y + z*z]]
-    return np.array([[Fraction(v, n2) for v in row] for row in R], dtype=object)
-
-
-def _random_link(rng, name: str) -> str:
-    """Link with mass 0.5–5, random com and the inertia of a box in random (exact) axes."""
-    m = Fraction(int(rng.integers(50, 501)), 100)
-    a, b, c = (Fraction(int(s), 100) for s in rng.integers(5, 61, 3))
-    D = np.diag([m * (b*b + c*c) / 12, m * (a*a + c*c) / 12, m * (a*a + b*b) / 12]).astype(object)
-    R = _rational_rotation(rng)
-    I = R.dot(D).dot(R.T)
-    com = [Fraction(int(k), 20) for k in rng.integers(-6, 7, 3)]
-    inertia = ", ".join(f"{key} = {_fr(I[r, s])}" for key, (r, s) in
-                        (("ixx", (0, 0)), ("iyy", (1, 1)), ("izz", (2, 2)),
-                         ("ixy", (0, 1)), ("ixz", (0, 2)), ("iyz", (1, 2))))
-    return (f'link = {{ name = "{name}", mass = {_fr(m)}, com = {_vec(_fr(x) for x in com)}, '
-            f'inertia = {{ {inertia} }} }}')
-
-
-def random_local_chain(seed: int, dof: int) -> str:
-    rng = np.random.default_rng(seed)
-    gravity = [Fraction(int(k), 4) for k in rng.integers(-40, 41, 3)]
-    lines = [f'id = "random_local_{seed}"', f"gravity = {_vec(_fr(x) for x in gravity)}"]
-    tool_xyz = [Fraction(int(k), 20) for k in rng.integers(-6, 7, 3)]
-    lines.append(f"tool = {{ xyz = {_vec(_fr(x) for x in tool_xyz)}, "
-                 f"rpy = {_vec(ANGLES[k] for k in rng.integers(0, len(ANGLES), 3))} }}")
-    types = ["revolute"] * dof
-    for k in rng.choice(dof, size=2, replace=False):  # at least two sliders in every chain
-        types[k] = "prismatic"
-    for i in range(dof):
-        axis = AXES[int(rng.integers(len(AXES)))]
-        xyz = [Fraction(int(k), 20) for k in rng.integers(-10, 11, 3)]
-        rpy = [ANGLES[k] for k in rng.integers(0, len(ANGLES), 3)]
-        lines += ["[[joints]]", f'name = "j{i + 1}"', f'type = "{types[i]}"',
-                  f"local = {{ axis = {_vec(axis)}, xyz = {_vec(_fr(x) for x in xyz)}, rpy = {_vec(rpy)} }}",
-                  _random_link(rng, f"l{i + 1}")]
-    return "\n".join(lines) + "\n"
-
-
-def random_dh_chain(seed: int, dof: int) -> str:
-    """Standard DH: link data in DH frame j (exercises Link.frame with random α)."""
-    rng = np.random.default_rng(seed)
-    lines = [f'id = "random_dh_{seed}"']
-    for i in range(dof):
-        jtype = "prismatic" if i in (1, 4) else "revolute"
-        a, d = (_fr(Fraction(int(k), 20)) for k in rng.integers(-10, 11, 2))
-        alpha, theta = (ANGLES[k] for k in rng.integers(0, len(ANGLES), 2))
-        lines += ["[[joints]]", f'name = "j{i + 1}"', f'type = "{jtype}"',
-                  f'dh = {{ convention = "standard", a = {a}, alpha = "{alpha}", d = {d}, theta = "{theta}" }}',
-                  _random_link(rng, f"l{i + 1}")]
-    return "\n".join(lines) + "\n"
-
-
 RANDOM = {"random6a": (random_local_chain, 11, 6), "random7a": (random_local_chain, 13, 7),
           "random7b": (random_local_chain, 14, 7), "random_dh6": (random_dh_chain, 15, 6)}
 MODELS = ["puma560", "siciliano_planar2", *RANDOM]
+# The two 7-joint chains are long variants of random6a (local form) and random_dh6: make test only.
+CASES = [pytest.param(name, marks=pytest.mark.slow) if name in ("random7a", "random7b") else name for name in MODELS]
 
 
 def model_by_name(name: str) -> Model:
@@ -501,22 +190,22 @@ def _vec_of(x) -> np.ndarray:
 # The reference implementations agree with each other
 # =============================================================================
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", CASES)
 def test_numpy_ten_parameters_match_com_and_inertia(cases, name):
     """The ten parameters moved into the joint frame agree with the com/inertia as written."""
     c = cases(name)
     for i, j in enumerate(c.model.joints):
-        F = _f(j.link.frame)
+        F = to_float(j.link.frame)
         Rf, pf = F[:3, :3], F[:3, 3]
-        m = _f(j.link.mass)
-        com = Rf @ _f(j.link.com).ravel() + pf
-        K = _skew(com)
-        I_o = Rf @ _f(j.link.inertia) @ Rf.T - m * K @ K
+        m = to_float(j.link.mass)
+        com = Rf @ to_float(j.link.com).ravel() + pf
+        K = skew(com)
+        I_o = Rf @ to_float(j.link.inertia) @ Rf.T - m * K @ K
         assert rel_err(c.ch.h[i], m * com) <= 1e-12
         assert rel_err(c.ch.I_o[i], I_o) <= 1e-12
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", CASES)
 def test_numpy_rnea_crba_and_potential_gradient_agree(cases, name):
     """τ(q, q̇, q̈) − τ(q, q̇, 0) = M_crba q̈ and τ(q, 0, 0) = ∂U/∂q, all in numpy."""
     c = cases(name)
@@ -531,7 +220,7 @@ def test_numpy_rnea_crba_and_potential_gradient_agree(cases, name):
 # Our symbolic dynamics against the numpy reference
 # =============================================================================
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", CASES)
 def test_tau_matches_numpy(cases, name):
     c = cases(name)
     errs = [rel_err(t, rnea_np(c.ch, *s)) for t, s in zip(c.tau(), c.states)]
@@ -539,7 +228,7 @@ def test_tau_matches_numpy(cases, name):
     assert worst <= TOL, f"{name}: τ differs from numpy RNEA by {worst:.3e}"
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", CASES)
 def test_mass_matrix_matches_numpy_crba(cases, name):
     c = cases(name)
     errs = [rel_err(M, crba_np(c.ch, s[0])) for M, s in zip(c.M(), c.states)]
@@ -547,7 +236,7 @@ def test_mass_matrix_matches_numpy_crba(cases, name):
     assert worst <= TOL, f"{name}: M differs from numpy CRBA by {worst:.3e}"
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", CASES)
 def test_gravity_matches_numpy_potential_gradient(cases, name):
     c = cases(name)
     errs = [rel_err(G, gravity_np(c.ch, s[0])) for G, s in zip(c.G(), c.states)]
@@ -555,7 +244,7 @@ def test_gravity_matches_numpy_potential_gradient(cases, name):
     assert worst <= TOL, f"{name}: G differs from numpy ∂U/∂q by {worst:.3e}"
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", CASES)
 def test_end_effector_wrench_matches_numpy(cases, name):
     c = cases(name)
     z = np.zeros(c.model.dof)
@@ -570,7 +259,7 @@ def test_end_effector_wrench_matches_numpy(cases, name):
 # =============================================================================
 
 @needs_pinocchio
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", CASES)
 def test_frames_match_pinocchio_forward_kinematics(cases, name):
     c = cases(name)
     pm = c.pin()
@@ -588,7 +277,7 @@ def test_frames_match_pinocchio_forward_kinematics(cases, name):
 
 
 @needs_pinocchio
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", CASES)
 def test_tau_matches_pinocchio_rnea(cases, name):
     c = cases(name)
     pm = c.pin()
@@ -599,7 +288,7 @@ def test_tau_matches_pinocchio_rnea(cases, name):
 
 
 @needs_pinocchio
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", CASES)
 def test_mass_matrix_matches_pinocchio_crba(cases, name):
     c = cases(name)
     pm = c.pin()
@@ -610,7 +299,7 @@ def test_mass_matrix_matches_pinocchio_crba(cases, name):
 
 
 @needs_pinocchio
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", CASES)
 def test_gravity_matches_pinocchio(cases, name):
     c = cases(name)
     pm = c.pin()
@@ -621,7 +310,7 @@ def test_gravity_matches_pinocchio(cases, name):
 
 
 @needs_pinocchio
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", CASES)
 def test_end_effector_wrench_matches_pinocchio(cases, name):
     c = cases(name)
     pm = c.pin()

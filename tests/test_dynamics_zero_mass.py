@@ -4,7 +4,7 @@ Two 4-joint chains (revolute, prismatic, revolute, revolute; generic axes, offse
 rotations).  In ``middle`` link 2 has no mass and no inertia: M stays positive definite.
 In ``tip`` links 3 and 4 carry nothing, so joints 3 and 4 move no mass at all: rows and
 columns 3, 4 of M are zero for every q.  For both, the C of ``derive emit`` is compiled and
-τ, M and g are compared with the plain-numpy recursion of test_dynamics_reference (written
+τ, M and g are compared with the plain-numpy references of tests/reference/ (written
 from the textbook, fed with the float numbers of the model); qdd returns 0 and M⁻¹(τ − h)
 for ``middle``, and the code of the first zero pivot (3) for ``tip``.
 """
@@ -21,7 +21,10 @@ import numpy as np
 import pytest
 
 from derive.models.loader import load_model_text
-from test_dynamics_reference import crba_np, gravity_np, num_chain, rnea_np
+from reference.crba import crba_np
+from reference.gravity import gravity_np
+from reference.rnea import rnea_np
+from reference.serial_chain import num_chain
 
 ROOT = Path(__file__).resolve().parents[1]
 STRICT = ["-std=c99", "-O1", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter", "-pedantic"]

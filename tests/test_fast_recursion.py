@@ -23,6 +23,7 @@ from derive.codegen.passes import _Factoring, count_ops
 from derive.dynamics.newton_euler import Chain, _body_wrench, newton_euler, newton_euler_classical, velocity_matrix
 from derive.algebra.spatial import Ad, ad_star, link_inertia, twist_to_child, wrench_to_parent
 from derive.algebra.trig import trig_equal
+from reference.chains import RPR
 
 
 def _vec(name):
@@ -75,29 +76,6 @@ def test_classical_recursion_is_algorithm_232_symbolically(model_id):
     assert trig_equal(classical.tau, lie.tau)
     for a, b in zip(classical.F, lie.F):
         assert trig_equal(a, b)
-
-
-RPR = """
-id = "rpr"
-gravity = [0, 0, "-981/100"]
-[[joints]]
-name = "j1"
-type = "revolute"
-local = { axis = [0, 0, 1], xyz = [0, 0, "1/2"], rpy = [0, 0, 0] }
-link = { name = "l1", mass = 3, com = ["1/10", 0, "1/5"], inertia = { ixx = "1/10", iyy = "1/8", izz = "1/9", ixy = "1/100" } }
-motor = { gear_ratio = 50, rotor_inertia = "1/1000", mass = 1 }
-[[joints]]
-name = "j2"
-type = "prismatic"
-local = { axis = [0, 1, 0], xyz = ["3/10", 0, 0], rpy = ["pi/2", 0, 0] }
-link = { name = "l2", mass = 2, com = [0, "1/10", "-1/10"], inertia = { ixx = "1/20", iyy = "1/30", izz = "1/25", iyz = "-1/200" } }
-motor = { gear_ratio = 200, rotor_inertia = "1/2000", mass = "1/2" }
-[[joints]]
-name = "j3"
-type = "revolute"
-local = { axis = [1, 0, 0], xyz = [0, "1/5", "1/10"], rpy = [0, "-pi/2", 0] }
-link = { name = "l3", mass = 1, com = ["1/20", "1/20", 0], inertia = { ixx = "1/50", iyy = "1/40", izz = "1/45", ixz = "1/400" } }
-"""
 
 
 def test_classical_recursion_is_algorithm_232_for_a_prismatic_chain_with_motors():

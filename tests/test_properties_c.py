@@ -19,8 +19,12 @@ from derive.dynamics.terms import coriolis_matrix, mass_matrix
 from derive.codegen.emit import emit_c
 from derive.models.loader import load_model_text
 from derive.codegen.passes import lower
-from test_dynamics_reference import crba_np, num_chain, rnea_np
-from test_properties import ANGLES, AXES, _f, _rel, _states, chain_text, chains, floated, state
+from reference.compare import rel_err
+from reference.crba import crba_np
+from reference.finite_differences import directional_derivative
+from reference.rnea import rnea_np
+from reference.serial_chain import num_chain, to_float
+from reference.strategies import ANGLES, AXES, chain_text, chains, floated, state, states
 
 
 @pytest.mark.slow
@@ -29,11 +33,10 @@ from test_properties import ANGLES, AXES, _f, _rel, _states, chain_text, chains,
 def test_mdot_minus_2c_is_skew(joints, seed):
     """Ṁ − 2C skew, Ṁ along q̇ by central differences of our M, C our Christoffel matrix."""
     model = floated(load_model_text(chain_text(joints), "<random>"), {})
-    q, qd, _ = _states(seed, model.dof)
+    q, qd, _ = states(seed, model.dof)
     F = lambda xs: [sp.Float(v, 17) for v in xs]  # noqa: E731
-    h = 1e-6
-    Mdot = (_f(mass_matrix(model, q=F(q + h * qd))) - _f(mass_matrix(model, q=F(q - h * qd)))) / (2 * h)
-    C = _f(coriolis_matrix(model, q=F(q), qd=F(qd)))
+    Mdot = directional_derivative(lambda x: to_float(mass_matrix(model, q=F(x))), q, qd, h=1e-6)
+    C = to_float(coriolis_matrix(model, q=F(q), qd=F(qd)))
     S = Mdot - 2 * C
     assert np.abs(S + S.T).max() < 1e-5 * max(1.0, np.abs(S).max())
 
@@ -76,11 +79,11 @@ def test_emitted_c_of_random_chains(tmp_path):
     for k, model in enumerate(entries):
         n, ch = model.dof, num_chain(model)
         for s in range(10):
-            q, qd, qdd = _states(1000 * k + s, n)
+            q, qd, qdd = states(1000 * k + s, n)
             tau, M = np.zeros(n), np.zeros(n * n)
             args = [np.ascontiguousarray(a) for a in (q, qd, qdd)]
             assert getattr(so, f"chain{k}_tau")(*[a.ctypes.data_as(P) for a in args], tau.ctypes.data_as(P)) == 0
             assert getattr(so, f"chain{k}_m")(args[0].ctypes.data_as(P), M.ctypes.data_as(P)) == 0
-            worst = max(worst, _rel(tau, rnea_np(ch, q, qd, qdd)), _rel(M.reshape(n, n), crba_np(ch, q)))
+            worst = max(worst, rel_err(tau, rnea_np(ch, q, qd, qdd)), rel_err(M.reshape(n, n), crba_np(ch, q)))
     assert worst < 1e-11, worst
     print(f"\n  {EMITTED_CHAINS} random chains emitted as C: worst relative error vs numpy {worst:.1e}")

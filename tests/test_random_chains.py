@@ -2,7 +2,7 @@
 
 Every forward-kinematics form must agree with every other one symbolically
 (exact geometry, all joint values), and with an independent numpy
-implementation written here from the raw table numbers.
+implementation from the raw table numbers (tests/reference/fk.py).
 """
 
 import math
@@ -18,6 +18,7 @@ from derive import kinematics as kin
 from derive.algebra import quaternion as quat
 from derive.models.loader import load_model_text
 from derive.algebra.trig import trig_equal
+from reference.fk import dh_fk, local_fk
 
 AXES = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (0, 0, -1), ("3/5", "4/5", 0), (0, "3/5", "-4/5"),
         ("2/3", "1/3", "2/3"), ("-2/7", "3/7", "6/7")]
@@ -58,53 +59,6 @@ def dh_chain_text(joints, convention) -> str:
     return "\n".join(lines) + "\n"
 
 
-# -- independent numeric implementation (plain numpy, from the raw numbers) ----
-def _num(text) -> float:
-    text = str(text)
-    if "pi" in text:
-        return eval(text, {"pi": math.pi})  # noqa: S307 - test-only, our own literals
-    num, _, den = text.partition("/")
-    return float(num) / float(den or 1)
-
-
-def _rot(axis, angle):
-    k = np.asarray(axis, float)
-    k = k / np.linalg.norm(k)
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
-
-
-def _h(R=np.eye(3), t=(0, 0, 0)):
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, t
-    return T
-
-
-def numpy_local_fk(joints, q):
-    T = np.eye(4)
-    for j, qi in zip(joints, q):
-        r, p, y = (_num(a) for a in j["rpy"])
-        R_home = _rot((0, 0, 1), y) @ _rot((0, 1, 0), p) @ _rot((1, 0, 0), r)
-        axis = [_num(a) for a in j["axis"]]
-        motion = _h(_rot(axis, qi)) if j["type"] == "revolute" else _h(t=np.asarray(axis) / np.linalg.norm(axis) * qi)
-        T = T @ _h(R_home, [_num(a) for a in j["xyz"]]) @ motion
-    return T
-
-
-def numpy_dh_fk(joints, q, convention):
-    T = np.eye(4)
-    for j, qi in zip(joints, q):
-        a, d, alpha, theta = (_num(j[k]) for k in ("a", "d", "alpha", "theta"))
-        if j["type"] == "revolute":
-            theta += qi
-        else:
-            d += qi
-        rz, tz = _h(_rot((0, 0, 1), theta)), _h(t=(0, 0, d))
-        rx, tx = _h(_rot((1, 0, 0), alpha)), _h(t=(a, 0, 0))
-        T = T @ (rz @ tz @ tx @ rx if convention == "standard" else rx @ tx @ rz @ tz)
-    return T
-
-
 def _numeric_agreement(model, expr, reference, rng, points=100):
     f = sp.lambdify([model.q], expr, "numpy", cse=True)
     for _ in range(points):
@@ -139,7 +93,7 @@ def test_local_chain_all_forms_agree_symbolically(joints):
 def test_local_chain_matches_independent_numpy(joints, seed):
     model = load_model_text(local_chain_text(joints))
     rng = np.random.default_rng(seed)
-    _numeric_agreement(model, kin.Kl(model), lambda q: numpy_local_fk(joints, q), rng)
+    _numeric_agreement(model, kin.Kl(model), lambda q: local_fk(joints, q), rng)
 
 
 @SYMBOLIC
@@ -158,5 +112,5 @@ def test_dh_chain_agrees_with_local_form_symbolically(joints, convention):
 def test_dh_chain_matches_independent_numpy(joints, convention, seed):
     model = load_model_text(dh_chain_text(joints, convention))
     rng = np.random.default_rng(seed)
-    _numeric_agreement(model, kin.fk(model), lambda q: numpy_dh_fk(joints, q, convention), rng)
+    _numeric_agreement(model, kin.fk(model), lambda q: dh_fk(joints, q, convention), rng)
 

@@ -19,7 +19,8 @@ from derive.models.model import numeric
 from derive.algebra.program import Program
 from derive.dynamics.regressor import NAMES, parameter_symbols, parametrised, regressor
 from derive.algebra.trig import trig_equal
-from test_fast_recursion import RPR
+from reference.chains import RPR
+from reference.pinocchio import pinocchio_model
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -65,14 +66,13 @@ def test_puma_regressor_matches_pinocchio():
     """Pinocchio's computeJointTorqueRegressor uses the same ten parameters per link, in the joint
     frame (m, m c, inertia about the joint origin), ordered m, mc, Ixx, Ixy, Iyy, Ixz, Iyz, Izz."""
     pin = pytest.importorskip("pinocchio")
-    from test_dynamics_reference import pinocchio_model as pin_model
 
     model = numeric(load("puma560"))
     program = Program()
     Y, pi = regressor(model, program)
     from derive.algebra.program import lambdify
     f = lambdify(program, [list(model.q), list(model.qd), list(model.qdd)], Y)
-    pm = pin_model(model)
+    pm = pinocchio_model(model)
     data = pm.createData()
     # our column order per link: XX XY XZ YY YZ ZZ MX MY MZ M; Pinocchio: M MX MY MZ XX XY YY XZ YZ ZZ
     order = [9, 6, 7, 8, 0, 1, 3, 2, 4, 5]

@@ -6,7 +6,6 @@ chains is checked against the independent numpy recursion.
 """
 
 import csv
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,13 +14,13 @@ from derive.reports import scaling
 from derive.catalog import dynamics_functions
 from derive.codegen.passes import lower
 from derive.algebra.program import Program, lambdify
-
-ROOT = Path(__file__).resolve().parents[1]
+from reference.rnea import rnea_np
+from reference.serial_chain import num_chain
 
 
 @pytest.fixture(scope="module")
-def table():
-    with open(ROOT / "generated" / "scaling.csv", newline="") as f:
+def table(repo_root):
+    with open(repo_root / "generated" / "scaling.csv", newline="") as f:
         return list(csv.DictReader(f))
 
 
@@ -61,8 +60,6 @@ def test_rows_rederived(table):
 
 
 def test_emitted_tau_of_a_study_chain_is_the_independent_recursion():
-    from test_dynamics_reference import num_chain, rnea_np
-
     model = scaling.chain(7)
     fn = dynamics_functions(model, model.id, ("tau",))[0]
     low = lower(fn)

@@ -20,6 +20,7 @@ from derive.kinematics.ik import BRANCHES
 from derive.models.loader import load
 from derive.models.model import numeric
 from derive.reports.plots import arm_points
+from reference.finite_differences import derivative, second_derivative
 
 ROOT = Path(__file__).resolve().parents[1]
 GENERATED = ROOT / "generated"
@@ -69,13 +70,13 @@ def test_branches_have_the_sign_of_theta2(branch, samples):
 @pytest.mark.parametrize("name, branch", COMBOS)
 def test_rates_agree_with_finite_differences_of_q(name, branch):
     h = 1e-5
+    q_of = lambda t: tr.joint_motion(name, branch, t)[0]  # noqa: E731
+    qd_of = lambda t: tr.joint_motion(name, branch, t)[1]  # noqa: E731
     for t in np.linspace(0.01, 2.39, 40):
-        q0, qd0, qdd0 = tr.joint_motion(name, branch, t)
-        qm, qdm, _ = tr.joint_motion(name, branch, t - h)
-        qp, qdp, _ = tr.joint_motion(name, branch, t + h)
-        assert np.allclose((qp - qm) / (2 * h), qd0, rtol=1e-7, atol=1e-7), t
-        assert np.allclose((qdp - qdm) / (2 * h), qdd0, rtol=1e-6, atol=1e-6), t
-        assert np.allclose((qp - 2 * q0 + qm) / h**2, qdd0, rtol=1e-3, atol=1e-3), t
+        _, qd0, qdd0 = tr.joint_motion(name, branch, t)
+        assert np.allclose(derivative(q_of, t, h), qd0, rtol=1e-7, atol=1e-7), t
+        assert np.allclose(derivative(qd_of, t, h), qdd0, rtol=1e-6, atol=1e-6), t
+        assert np.allclose(second_derivative(q_of, t, h), qdd0, rtol=1e-3, atol=1e-3), t
 
 
 def test_the_curve_is_the_printed_parabola_not_the_half_circle():
@@ -143,7 +144,9 @@ def _call(fn, *arrays, outs):
     return code, res
 
 
-LINKS = [50, 50, 0.5, 0.5, 1, 10, 10, 9.81, 1]  # thesis_planar2 p: m1 m2 a1 a2 L1 Izz1 Izz2 g L2
+# Siciliano's numbers (Siciliano et al. 2009, sec. 7.3.2; derive/models/siciliano_planar2.toml) as the
+# parameter vector p of thesis_planar2, in its order: m1 m2 a1 a2 L1 Izz1 Izz2 g L2
+LINKS = [50, 50, 0.5, 0.5, 1, 10, 10, 9.81, 1]
 
 
 @pytest.mark.parametrize("name, branch", COMBOS)

@@ -57,7 +57,9 @@ def _relative(a, b) -> float:
     return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
 
 
-@pytest.fixture(scope="module", params=sorted(ROBOTS))
+# xarm7 (7 joints) is the long variant of the published ur5: make test only.
+@pytest.fixture(scope="module", params=[pytest.param(name, marks=pytest.mark.slow) if name == "xarm7" else name
+                                        for name in sorted(ROBOTS)])
 def robot(request, tmp_path_factory):
     """(name, URDF path, chain, compiled generated C, manifest entries, Pinocchio model)."""
     make_path, tip = ROBOTS[request.param]
