@@ -72,6 +72,9 @@ dh_joint = st.fixed_dictionaries({
 })
 
 
+# The long variant of tests/test_random_chains.py's DH cases (DH ≡ local form symbolically, DH ≡ numpy FK),
+# which make test-fast runs; here 100 tables of up to 7 joints, evaluated through the derivation code.
+@pytest.mark.slow
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(dh_joint, min_size=2, max_size=7), st.sampled_from(["standard", "modified"]), state)
 def test_dh_tables_agree_with_the_local_chain_and_numpy(joints, convention, seed):
