@@ -2,7 +2,7 @@
 
 U(q) = −Σ_k gᵀ (m_k c_k), c_k the centre of mass of link k in the base frame.  Its gradient
 is taken link by link with the columns of the geometric Jacobian of each centre of mass
-(Siciliano et al., *Robotics*, 2009, §7.2.2): joint i moves m_k c_k (k ≥ i) by
+(Siciliano et al., *Robotics*, 2009, §7.1, the gravity term g(q)): joint i moves m_k c_k (k ≥ i) by
 z_i × (m_k c_k − m_k o_i) if it is revolute, by m_k z_i if it is prismatic, z_i and o_i the axis
 and origin of joint i in the base frame (:func:`reference.fk.fk_np`).  Independent of the
 inverse dynamics of :mod:`reference.rnea` (τ(q, 0, 0) = G(q) is a test of both).  Units SI.
