@@ -21,7 +21,7 @@ import sympy as sp
 
 from derive import cli
 from derive.algebra.expr import ExpressionError, parse_expression, symbol
-from derive.thesis import check, outputs
+from derive.thesis import check, outputs, prose
 from derive.thesis.algebra import NotationError, Quat, as_matrix, compare, evaluate, quaternion_env
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -275,7 +275,8 @@ def test_formulas_txt_agrees_with_the_transcription_where_the_thesis_is_right(di
             assert same == (by_id[label]["status"] == "match"), label
 
 
-def test_cli_prints_the_summary_and_exits_zero_despite_thesis_errors(capsys, results):
+def test_cli_prints_the_summary_and_exits_zero_despite_thesis_errors(capsys, monkeypatch, results):
+    monkeypatch.setattr(outputs, "results", lambda: results)  # this module's run: the CLI prints it
     assert cli.main(["thesis-diff", "--list", "mismatch"]) == 0
     out = capsys.readouterr().out
     total = [line for line in out.splitlines() if line.startswith("all ")]
@@ -293,3 +294,37 @@ def test_cli_exits_non_zero_when_a_check_fails(monkeypatch, capsys):
     monkeypatch.setattr(outputs, "results", broken)
     assert cli.main(["thesis-diff"]) == 1
     assert "checker failed" in capsys.readouterr().err
+
+
+# --- the words of every verdict (derive/thesis/sections_*.toml), over the same run -------------
+
+def test_every_verdict_that_needs_words_has_them(results):
+    by_id = check.prose_by_id()
+    for r in results:
+        key, v = r.entry["id"], r.verdict
+        if v.status != "match":
+            assert key in by_id and v.explanation.strip(), key
+        if v.status == "mismatch":
+            assert v.consequence.strip(), key
+            assert v.derived is not None and v.difference is not None, key
+
+
+def test_every_placeholder_of_every_entry_is_a_value_of_its_check(results):
+    by_id = check.prose_by_id()
+    missing = {}
+    for r in results:
+        key = r.entry["id"]
+        if key in by_id:
+            found = prose.unfilled(key, by_id[key], r.verdict.values)
+            if found:
+                missing[key] = found
+    assert not missing
+    assert sum(bool(r.verdict.values) for r in results) >= 20  # the computed sentences are there
+
+
+def test_no_filled_text_keeps_a_placeholder(results):
+    for r in results:
+        v = r.verdict
+        for text in (v.explanation, v.consequence, v.derived, v.difference):
+            if isinstance(text, str):
+                assert "${" not in text, r.entry["id"]

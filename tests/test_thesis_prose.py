@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from derive.thesis import check, outputs, prose
+from derive.thesis import check, prose
 from derive.thesis.prose import ProseError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -151,55 +151,8 @@ def test_the_data_files_ship_with_the_package():
 
 # --- one run of the diff -------------------------------------------------------------------
 
-def unfilled_placeholders(key: str, texts: prose.Prose, values: dict) -> dict[str, set[str]]:
-    """field -> the placeholders of that field of entry ``key`` that are neither values nor shared."""
-    out = {}
-    for field, text in texts.entries.get(key, {}).items():
-        missing = prose.names_in(text) - set(values) - set(texts.shared)
-        if missing:
-            out[field] = missing
-    return out
-
-
 def test_unfilled_placeholders_finds_a_typo_in_a_field_not_taken(tmp_path):
     texts = prose.read(write(tmp_path, '[entry.e]\nnote = "at ${theta1}"\n'
                                        'explanation = "gives ${theta1_printd} rad"\n'))
-    assert unfilled_placeholders("e", texts, {"theta1": 1, "theta1_printed": 2}) == {
+    assert prose.unfilled("e", texts, {"theta1": 1, "theta1_printed": 2}) == {
         "explanation": {"theta1_printd"}}
-
-
-@pytest.fixture(scope="module")
-def results():
-    return outputs.results()
-
-
-def test_every_verdict_that_needs_words_has_them(results):
-    by_id = check.prose_by_id()
-    for r in results:
-        key, v = r.entry["id"], r.verdict
-        if v.status != "match":
-            assert key in by_id and v.explanation.strip(), key
-        if v.status == "mismatch":
-            assert v.consequence.strip(), key
-            assert v.derived is not None and v.difference is not None, key
-
-
-def test_every_placeholder_of_every_entry_is_a_value_of_its_check(results):
-    by_id = check.prose_by_id()
-    missing = {}
-    for r in results:
-        key = r.entry["id"]
-        if key in by_id:
-            found = unfilled_placeholders(key, by_id[key], r.verdict.values)
-            if found:
-                missing[key] = found
-    assert not missing
-    assert sum(bool(r.verdict.values) for r in results) >= 20  # the computed sentences are there
-
-
-def test_no_filled_text_keeps_a_placeholder(results):
-    for r in results:
-        v = r.verdict
-        for text in (v.explanation, v.consequence, v.derived, v.difference):
-            if isinstance(text, str):
-                assert "${" not in text, r.entry["id"]

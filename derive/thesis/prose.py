@@ -180,4 +180,17 @@ def load(module: str) -> Prose:
     return read(HERE / f"{module.rsplit('.', 1)[-1]}.toml")
 
 
-__all__ = ["Prose", "ProseError", "ENTRY_FIELDS", "fill", "load", "names_in", "placeholders", "read"]
+def unfilled(key: str, texts: Prose, values: Mapping[str, Any]) -> dict[str, set[str]]:
+    """field → the placeholders of that field of entry ``key`` that are neither in ``values`` nor shared texts.
+
+    Every field counts, also those the verdict does not use, so that a typo there is found before the
+    check takes that path."""
+    out = {}
+    for field, text in texts.entries.get(key, {}).items():
+        missing = names_in(text) - set(values) - set(texts.shared)
+        if missing:
+            out[field] = missing
+    return out
+
+
+__all__ = ["Prose", "ProseError", "ENTRY_FIELDS", "fill", "load", "names_in", "placeholders", "read", "unfilled"]
