@@ -18,9 +18,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from derive.catalog import functions_for  # noqa: E402
 from derive.codegen.emit import emit_c, emit_casadi, emit_octave  # noqa: E402
+from derive.codegen.passes import lower  # noqa: E402
 from derive.models.loader import load  # noqa: E402
 from derive.models.model import inertial_symbols, numeric, symbolic_inertia  # noqa: E402
-from derive.codegen.passes import lower  # noqa: E402
 
 
 def run(model, kinematics: bool) -> dict[str, float]:

@@ -15,9 +15,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from derive.reports import scaling
 from derive.catalog import functions_for  # noqa: E402
 from derive.codegen.passes import lower  # noqa: E402
+from derive.reports import scaling
 from derive.reports.plots import _png, _pyplot  # noqa: E402
 
 

@@ -28,8 +28,8 @@ import sympy as sp
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from derive.catalog import functions as catalog  # noqa: E402
 from derive.algebra.program import Program, lambdify  # noqa: E402
+from derive.catalog import functions as catalog  # noqa: E402
 
 INPUTS, PASSES, REPEATS = 1024, 20, 9  # each repeat calls every input PASSES times (a few ms)
 FUNCTIONS = ["puma560_tau", "puma560_m", "puma560_g", "puma560_fk", "puma560_sym_tau", "thesis_puma_ke",

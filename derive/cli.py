@@ -20,13 +20,13 @@ import sympy as sp
 from derive import catalog
 from derive import kinematics as kin
 from derive.algebra.expr import ExpressionError, parse_expression
-from derive.models.bounds import ID_PATTERN, is_identifier
-from derive.models.loader import available_models, load
 from derive.algebra.messages import clipped, one_line, quoted, shown
-from derive.models.model import Model, ModelError, numeric
-from derive.reports.notation import matrix_entries, step_entries, thesis_text
 from derive.codegen.output import OutputError, check_target, write_tree
 from derive.codegen.printers.base import UnprintableError
+from derive.models.bounds import ID_PATTERN, is_identifier
+from derive.models.loader import available_models, load
+from derive.models.model import Model, ModelError, numeric
+from derive.reports.notation import matrix_entries, step_entries, thesis_text
 
 EXIT_USAGE = 2
 METHODS = ("Ke", "Kl", "Kq", "fk", "dh", "poe")

@@ -12,17 +12,17 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from derive.models.loader import available_models, load_model
-from derive.reports.base_parameters import markdown as base_parameters_md
 from derive.catalog import functions, functions_for, shipped_workspaces
 from derive.codegen.emit import emit_all
+from derive.codegen.output import check_target, write_tree
+from derive.models.loader import available_models, load_model
+from derive.reports.base_parameters import markdown as base_parameters_md
 from derive.reports.markdown import dynamics_report, kinematics_report
 from derive.reports.ops import ops_md
-from derive.codegen.output import check_target, write_tree
 from derive.reports.plots import figures
 from derive.reports.scaling import products as scaling_products
-from derive.thesis.outputs import products as thesis_products
 from derive.reports.trajectory import products as trajectory_products
+from derive.thesis.outputs import products as thesis_products
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 CLOSED_FORM_DOF = 2  # arms small enough for a readable printed τ

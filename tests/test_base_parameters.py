@@ -15,13 +15,13 @@ import pytest
 import sympy as sp
 
 from derive import dynamics as dyn
+from derive.algebra.program import Program, lambdify
+from derive.algebra.trig import trig_equal
 from derive.dynamics.base_parameters import base_parameters, base_regressor
-from derive.reports.base_parameters import formula_text, markdown
+from derive.dynamics.regressor import parametrised, regressor
 from derive.models.loader import load, load_model_text
 from derive.models.model import numeric
-from derive.algebra.program import Program, lambdify
-from derive.dynamics.regressor import parametrised, regressor
-from derive.algebra.trig import trig_equal
+from derive.reports.base_parameters import formula_text, markdown
 from reference.chains import RPR, random_dh_chain, random_local_chain
 from reference.pinocchio import pinocchio_model
 from reference.rnea import rnea_np

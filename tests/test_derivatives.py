@@ -12,13 +12,13 @@ import sympy as sp
 
 from derive import dynamics as dyn
 from derive import kinematics as kin
+from derive.algebra.exact import substitute
+from derive.algebra.program import Program, lambdify
+from derive.algebra.trig import trig_equal
 from derive.dynamics.derivatives import dtau_dq, dtau_dqd, tau_derivatives
 from derive.kinematics.derivatives import jacobian_dot
 from derive.models.loader import load, load_model_text
-from derive.algebra.exact import substitute
 from derive.models.model import numeric
-from derive.algebra.program import Program, lambdify
-from derive.algebra.trig import trig_equal
 from reference.chains import RPR
 from reference.finite_differences import directional_derivative, jacobian
 from reference.pinocchio import pinocchio_model

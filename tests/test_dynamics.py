@@ -17,12 +17,12 @@ from hypothesis import strategies as st
 from derive import dynamics as dyn
 from derive import kinematics as kin
 from derive.algebra.expr import parse_expression
+from derive.algebra.program import Program, lambdify
+from derive.algebra.trig import trig_equal, trig_is_zero
 from derive.dynamics.lagrange import lagrange
+from derive.dynamics.newton_euler import rnea
 from derive.models.loader import load, load_model_text
 from derive.models.model import numeric
-from derive.algebra.program import Program, lambdify
-from derive.dynamics.newton_euler import rnea
-from derive.algebra.trig import trig_equal, trig_is_zero
 from reference.compare import rel_err
 from reference.finite_differences import directional_derivative
 from reference.lagrange import lagrange_casadi

@@ -36,9 +36,9 @@ import sympy as sp
 
 from derive import dynamics
 from derive import kinematics
+from derive.algebra.program import Program, as_identifiers
 from derive.models.loader import load, load_model_text
 from derive.models.model import Model, inertial_symbols, numeric, symbolic_inertia
-from derive.algebra.program import Program, as_identifiers
 from sympy.printing.numpy import NumPyPrinter
 from derive.dynamics.newton_euler import rnea
 from reference.chains import random_dh_chain, random_local_chain

@@ -17,13 +17,13 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from derive.algebra.program import Program, lambdify
 from derive.catalog import functions
 from derive.codegen.names import allocate
 from derive.codegen.passes import lower
 from derive.codegen.printers.c import CPrinter
 from derive.codegen.printers.casadi import CasadiPrinter
 from derive.codegen.printers.octave import OctavePrinter
-from derive.algebra.program import Program, lambdify
 
 ROOT = Path(__file__).resolve().parents[1]
 # Every function at 100 points in three targets: the long check, left out of make test-fast

@@ -17,14 +17,14 @@ import sympy as sp
 
 from derive import dynamics as dyn
 from derive.algebra.geometry import homogeneous, inverse_transform, rot
-from derive.models.loader import load, load_model_text
-from derive.models.model import Link, joint_frame_link, numeric
-from derive.codegen.passes import _Factoring, count_ops
 from derive.algebra.program import Program
-from derive.dynamics.chain import Chain, Rotor
-from derive.dynamics.newton_euler import CLASSICAL, body_wrench, newton_euler, velocity_matrix
 from derive.algebra.spatial import Ad, ad_star, link_inertia, twist_to_child, wrench_to_parent
 from derive.algebra.trig import trig_equal
+from derive.codegen.passes import _Factoring, count_ops
+from derive.dynamics.chain import Chain, Rotor
+from derive.dynamics.newton_euler import CLASSICAL, body_wrench, newton_euler, velocity_matrix
+from derive.models.loader import load, load_model_text
+from derive.models.model import Link, joint_frame_link, numeric
 from reference.chains import RPR
 
 

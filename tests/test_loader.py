@@ -14,13 +14,13 @@ import dataclasses
 import pytest
 import sympy as sp
 
-from derive.models import loader
 from derive.algebra import quaternion as quat
 from derive.algebra.expr import symbol
 from derive.models import bounds
+from derive.models import loader
 from derive.models.bounds import MAX_DOF, MAX_TOML_BYTES
-from derive.models.loader import available_models, load, load_model, load_model_text
 from derive.models.forms import home_frames
+from derive.models.loader import available_models, load, load_model, load_model_text
 from derive.models.model import ModelError
 
 PATH = "models/test_arm.toml"

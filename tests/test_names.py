@@ -25,9 +25,9 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from derive.algebra.program import internal_symbol
 from derive.codegen.emit import emit_all
 from derive.codegen.ir import Function, Input, Output
-from derive.algebra.program import internal_symbol
 from derive.codegen.names import IDENTIFIER, RESERVED, allocate, portable, sanitise
 from derive.codegen.printers.base import UnprintableError
 from derive.codegen.printers.c import CPrinter

@@ -4,8 +4,8 @@ import json
 import re
 from pathlib import Path
 
-from derive.reports.ops import KINDS, thesis_method_functions
 from derive.codegen.passes import lower
+from derive.reports.ops import KINDS, thesis_method_functions
 
 ROOT = Path(__file__).resolve().parents[1]
 OPS = (ROOT / "generated" / "ops.md").read_text(encoding="utf-8")

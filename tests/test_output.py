@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
-import derive
 from derive import cli
+import derive
 from derive.codegen import output
 from derive.codegen.output import MARKER, OutputError, check_target, write_tree
 

@@ -3,8 +3,8 @@
 import sympy as sp
 
 from derive import kinematics as kin
-from derive.models.loader import load
 from derive.algebra.trig import trig_equal
+from derive.models.loader import load
 
 
 def test_thesis_planar2_dh_and_local_forms_agree():

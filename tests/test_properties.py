@@ -27,9 +27,9 @@ from hypothesis import strategies as st
 
 from derive import kinematics as kin
 from derive.dynamics import mass_matrix
-from derive.models.loader import load_model_text
 from derive.dynamics.chain import Chain
 from derive.dynamics.newton_euler import CLASSICAL, newton_euler
+from derive.models.loader import load_model_text
 from reference.compare import rel_err
 from reference.crba import crba_np
 from reference.fk import fk_np

@@ -15,10 +15,10 @@ import sympy as sp
 from hypothesis import HealthCheck, given, settings
 
 from derive.catalog import functions_for
-from derive.dynamics import coriolis_matrix, mass_matrix
 from derive.codegen.emit import emit_c
-from derive.models.loader import load_model_text
 from derive.codegen.passes import lower
+from derive.dynamics import coriolis_matrix, mass_matrix
+from derive.models.loader import load_model_text
 from reference.compare import rel_err
 from reference.crba import crba_np
 from reference.finite_differences import directional_derivative

@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 
 from derive import kinematics as kin
 from derive.algebra import quaternion as quat
-from derive.models.loader import load_model_text
 from derive.algebra.trig import trig_equal
+from derive.models.loader import load_model_text
 from reference.fk import dh_fk, local_fk
 
 AXES = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (0, 0, -1), ("3/5", "4/5", 0), (0, "3/5", "-4/5"),

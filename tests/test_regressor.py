@@ -14,11 +14,11 @@ import pytest
 import sympy as sp
 
 from derive import dynamics as dyn
+from derive.algebra.program import Program
+from derive.algebra.trig import trig_equal
+from derive.dynamics.regressor import NAMES, parameter_symbols, parametrised, regressor
 from derive.models.loader import load, load_model_text
 from derive.models.model import numeric
-from derive.algebra.program import Program
-from derive.dynamics.regressor import NAMES, parameter_symbols, parametrised, regressor
-from derive.algebra.trig import trig_equal
 from reference.chains import RPR
 from reference.pinocchio import pinocchio_model
 

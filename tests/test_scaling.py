@@ -10,10 +10,10 @@ import csv
 import numpy as np
 import pytest
 
-from derive.reports import scaling
+from derive.algebra.program import Program, lambdify
 from derive.catalog import functions_for
 from derive.codegen.passes import lower
-from derive.algebra.program import Program, lambdify
+from derive.reports import scaling
 from reference.rnea import rnea_np
 from reference.serial_chain import num_chain
 

@@ -4,10 +4,10 @@ import numpy as np
 import sympy as sp
 
 from derive.algebra import geometry as g
-from derive.models.loader import load
-from derive.dynamics.newton_euler import rnea
-from derive.algebra.trig import trig_equal
 from derive.algebra.spatial import Ad, Ad_star, ad, ad_star, inverse_transform, link_inertia, spatial_inertia, twist
+from derive.algebra.trig import trig_equal
+from derive.dynamics.newton_euler import rnea
+from derive.models.loader import load
 
 
 def hat(V):

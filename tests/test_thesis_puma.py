@@ -10,8 +10,8 @@ import sympy as sp
 from derive import kinematics as kin
 from derive.algebra import quaternion as quat
 from derive.algebra.geometry import translation
-from derive.models.loader import load
 from derive.algebra.trig import trig_equal
+from derive.models.loader import load
 
 PI = sp.pi
 

@@ -15,10 +15,10 @@ import pytest
 import sympy as sp
 
 from derive import kinematics as kin
-from derive.reports import trajectory as tr
 from derive.kinematics.ik import BRANCHES
 from derive.models.loader import load
 from derive.models.model import numeric
+from derive.reports import trajectory as tr
 from derive.reports.plots import arm_points
 from reference.finite_differences import derivative, second_derivative
 

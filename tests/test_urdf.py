@@ -21,10 +21,10 @@ import sympy as sp
 from derive import cli
 from derive import kinematics as kin
 from derive.algebra import quaternion as quat
-from derive.models.loader import load
-from derive.models.model import ModelError
 from derive.algebra.trig import trig_equal
 from derive.kinematics.forward import link_poses
+from derive.models.loader import load
+from derive.models.model import ModelError
 from derive.models.urdf import load_urdf
 
 pin = pytest.importorskip("pinocchio")

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive.codegen.ir import Function
 from derive.algebra.program import internal_symbol, internal_symbols
+from derive.codegen.ir import Function
 
 TRIG = (sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.atan2)
 

@@ -32,9 +32,9 @@ import sympy as sp
 from sympy.polys.domains import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from derive.models.model import Model
 from derive.algebra.program import Program, lambdify
 from derive.dynamics.regressor import regressor
+from derive.models.model import Model
 
 
 @dataclass(frozen=True)

@@ -18,9 +18,9 @@ import dataclasses
 import sympy as sp
 
 from derive.algebra.exact import substitute
-from derive.models.model import Model, inertial_symbols, numeric, symbolic_inertia
 from derive.algebra.program import Program
 from derive.dynamics.newton_euler import tau
+from derive.models.model import Model, inertial_symbols, numeric, symbolic_inertia
 
 
 NAMES = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")

@@ -32,9 +32,9 @@ import sympy as sp
 from derive.algebra import geometry as g
 from derive.algebra import quaternion as quat
 from derive.algebra.exact import compose, fold_constants, tree_size
+from derive.algebra.program import Program
 from derive.models.model import Joint, Model
 from derive.models.urdf import UrdfChain
-from derive.algebra.program import Program
 
 __all__ = ["structured", "joint_motion", "local_transforms", "Kl", "fk", "base_transforms", "Ke", "home_pose",
            "joint_quaternion", "KqStep", "Kq_steps", "Kq", "Kq_one_line", "Kq_dual", "dh_transforms",

@@ -23,11 +23,11 @@ import sympy as sp
 
 from derive.algebra import geometry as g
 from derive.algebra import quaternion as quat
+from derive.algebra.exact import vanishes
 from derive.algebra.expr import ExpressionError, NumberText, parse_expression, symbol
 from derive.algebra.messages import clipped, one_line, quoted, shown
 from derive.models.bounds import (ID_PATTERN, MAX_DOF, MAX_NAMES, MAX_TOML_BYTES, is_identifier,
                                    positive_semidefinite, read_model_file)
-from derive.algebra.exact import vanishes
 from derive.models.forms import axis_lines_agree, dh_home, home_frames, local_from_base
 from derive.models.model import (DH_CONVENTIONS, JOINT_TYPES, REVOLUTE, BaseForm, DHForm, Joint, Link, LocalForm,
                                  Matrix, Model, ModelError, Motor)

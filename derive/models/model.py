@@ -25,8 +25,8 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from derive.algebra import geometry as g
-from derive.algebra.messages import clipped, one_line
 from derive.algebra.exact import substitute
+from derive.algebra.messages import clipped, one_line
 
 REVOLUTE, PRISMATIC = "revolute", "prismatic"
 JOINT_TYPES = (REVOLUTE, PRISMATIC)

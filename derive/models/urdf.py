@@ -38,8 +38,8 @@ import sympy as sp
 from derive.algebra import geometry as g
 from derive.algebra import quaternion as quat
 from derive.algebra.expr import ExpressionError, parse_number, symbol
-from derive.models.bounds import MAX_DOF, MAX_FILE_BYTES, identifier_from, positive_semidefinite, read_model_file
 from derive.algebra.messages import listing, one_line, quoted, shown
+from derive.models.bounds import MAX_DOF, MAX_FILE_BYTES, identifier_from, positive_semidefinite, read_model_file
 from derive.models.forms import home_frames
 from derive.models.model import BaseForm, Joint, Link, LocalForm, Matrix, Model, ModelError
 

@@ -7,10 +7,10 @@ from pathlib import Path
 import sympy as sp
 
 from derive import kinematics as kin
-from derive.models.model import Model
-from derive.dynamics.newton_euler import forces, tau
-from derive.reports.notation import grouped, matrix_entries, thesis_dynamics_text, thesis_text
 from derive.codegen.render import render
+from derive.dynamics.newton_euler import forces, tau
+from derive.models.model import Model
+from derive.reports.notation import grouped, matrix_entries, thesis_dynamics_text, thesis_text
 
 
 def _vector_text(v) -> str:

@@ -14,8 +14,8 @@ import sympy as sp
 
 from derive import kinematics as kin
 from derive.codegen.ir import Function, Input, Output
-from derive.models.loader import load
 from derive.codegen.passes import lower
+from derive.models.loader import load
 
 KINDS = ("mul", "add", "div", "trig", "sqrt", "other")
 

@@ -17,10 +17,10 @@ import random
 from collections.abc import Callable
 from fractions import Fraction
 
-from derive.models.loader import load_model_text
-from derive.models.model import Model
 from derive.codegen.ir import Function
 from derive.codegen.passes import lower
+from derive.models.loader import load_model_text
+from derive.models.model import Model
 from derive.reports.rendering import figure_png, pinned_pyplot
 
 DOFS = tuple(range(2, 13))

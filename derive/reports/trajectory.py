@@ -31,10 +31,10 @@ import sympy as sp
 
 from derive import dynamics as dyn
 from derive.algebra.expr import symbol
+from derive.algebra.program import Program, lambdify
 from derive.kinematics.ik import BRANCHES, planar_ik_motion
 from derive.models.loader import load
 from derive.models.model import numeric
-from derive.algebra.program import Program, lambdify
 
 T = symbol("t")
 DURATION = sp.Rational(12, 5)

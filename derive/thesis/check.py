@@ -32,8 +32,8 @@ from typing import Any, Callable, Mapping
 import sympy as sp
 
 from derive.thesis import prose as prose_data
-from derive.thesis.shared import one_run, per_run
 from derive.thesis.algebra import Comparison, NotationError, Quat, compare, evaluate
+from derive.thesis.shared import one_run, per_run
 
 DATA = Path(__file__).resolve().parent / "transcription.toml"
 SECTION_MODULES = ("sections_2", "sections_23", "sections_31", "sections_314", "sections_32", "sections_33")

@@ -18,10 +18,10 @@ from collections import Counter
 
 import sympy as sp
 
+from derive.algebra.trig import reduce_trig
 from derive.dynamics.newton_euler import forces, tau
 from derive.models.loader import load
 from derive.reports.notation import grouped, trig_abbreviations
-from derive.algebra.trig import reduce_trig
 from derive.thesis import prose
 from derive.thesis.algebra import Quat, trig_polynomial
 from derive.thesis.check import STATUSES, Result, one_run, per_run, run

@@ -33,15 +33,15 @@ from pathlib import Path
 
 import sympy as sp
 
-from derive.algebra import geometry as geo
 from derive import kinematics
-from derive.models import loader
+from derive.algebra import geometry as geo
 from derive.algebra import quaternion as quatlib
 from derive.algebra.expr import symbol
-from derive.thesis.algebra import NotationError, Quat, axis_env, compare, cross, evaluate, quaternion_env, rotation, vec
+from derive.models import loader
 from derive.thesis import prose
-from derive.thesis.shared import per_run
+from derive.thesis.algebra import NotationError, Quat, axis_env, compare, cross, evaluate, quaternion_env, rotation, vec
 from derive.thesis.check import Check, Verdict, claim, entry_by_id, expect, identity, printed_value, verdict_of
+from derive.thesis.shared import per_run
 
 PROSE = prose.load(__name__)
 HERE = Path(__file__).resolve().parent  # beside this module: model_*.toml, the chains these checks build

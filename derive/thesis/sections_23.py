@@ -32,20 +32,20 @@ from types import SimpleNamespace
 
 import sympy as sp
 
-from derive.algebra import geometry as geo
 from derive import kinematics
-from derive.dynamics import lagrange
-from derive.models import loader
+from derive.algebra import geometry as geo
 from derive.algebra import spatial
-from derive.dynamics import christoffel, coriolis_matrix, gravity_vector, mass_matrix
 from derive.algebra.expr import symbol
-from derive.dynamics.newton_euler import rnea
 from derive.algebra.trig import reduce_trig
-from derive.thesis.algebra import Comparison, NotationError, as_matrix, compare, evaluate, skew, vec
+from derive.dynamics import christoffel, coriolis_matrix, gravity_vector, mass_matrix
+from derive.dynamics import lagrange
+from derive.dynamics.newton_euler import rnea
+from derive.models import loader
 from derive.thesis import prose
-from derive.thesis.shared import per_run
+from derive.thesis.algebra import Comparison, NotationError, as_matrix, compare, evaluate, skew, vec
 from derive.thesis.check import (Check, Verdict, claim, entry_by_id, load_entries, not_checkable, printed_value, text_error,
                     verdict_of)
+from derive.thesis.shared import per_run
 
 PROSE = prose.load(__name__)
 HERE = Path(__file__).resolve().parent  # beside this module: model_*.toml, the chains these checks build

@@ -17,14 +17,14 @@ from __future__ import annotations
 
 import sympy as sp
 
-from derive.algebra import geometry as geo
 from derive import kinematics as kin
+from derive.algebra import geometry as geo
 from derive.algebra.expr import symbol
 from derive.models.loader import load
-from derive.thesis.algebra import NotationError, axis_env, compare, evaluate
 from derive.thesis import prose
-from derive.thesis.shared import per_run
+from derive.thesis.algebra import NotationError, axis_env, compare, evaluate
 from derive.thesis.check import Verdict, claim, entry_by_id, expect, identity, not_checkable, printed_value, verdict_of
+from derive.thesis.shared import per_run
 
 PROSE = prose.load(__name__)
 

@@ -19,16 +19,16 @@ from __future__ import annotations
 
 import sympy as sp
 
-from derive.algebra import geometry as geo
 from derive import kinematics as kin
-from derive.models import loader
+from derive.algebra import geometry as geo
 from derive.algebra import quaternion as quatlib
 from derive.algebra.expr import symbol
 from derive.algebra.trig import trig_is_zero
+from derive.models import loader
 from derive.thesis import algebra
 from derive.thesis.algebra import NotationError, Quat
-from derive.thesis.shared import per_run
 from derive.thesis.check import Check, Verdict, claim, expect, printed_value
+from derive.thesis.shared import per_run
 
 D3, L2, D4 = (symbol(n) for n in ("D3", "L2", "D4"))
 X, Y, Z = (symbol(n) for n in ("x", "y", "z"))

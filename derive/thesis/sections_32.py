@@ -33,18 +33,18 @@ from __future__ import annotations
 
 import sympy as sp
 
-from derive.algebra import geometry as geo
 from derive import kinematics
-from derive.dynamics import lagrange as lag
-from derive.models import loader
+from derive.algebra import geometry as geo
 from derive.algebra import spatial
 from derive.algebra.expr import symbol
+from derive.algebra.trig import reduce_trig, trig_equal
+from derive.dynamics import lagrange as lag
 from derive.dynamics.chain import Chain
 from derive.dynamics.newton_euler import rnea
-from derive.algebra.trig import reduce_trig, trig_equal
+from derive.models import loader
 from derive.thesis.algebra import FUNCTIONS, NotationError, compare, evaluate, skew
-from derive.thesis.shared import per_run
 from derive.thesis.check import Verdict, claim, entry_by_id, expect, printed_value, verdict_of
+from derive.thesis.shared import per_run
 
 
 # --- the arm and its Newton–Euler recursion ------------------------------------------

@@ -28,16 +28,16 @@ from typing import Callable
 import mpmath
 import sympy as sp
 
-from derive.kinematics import ik
 from derive import kinematics
-from derive.models import loader
-from derive.algebra.expr import symbol
 from derive.algebra.exact import substitute
-from derive.thesis.algebra import NotationError, evaluate
+from derive.algebra.expr import symbol
+from derive.kinematics import ik
+from derive.models import loader
 from derive.thesis import prose
-from derive.thesis.shared import per_run
+from derive.thesis.algebra import NotationError, evaluate
 from derive.thesis.check import (Check, Verdict, claim, compare, entry_by_id, expect, identity, printed_value,
                     verdict_of)
+from derive.thesis.shared import per_run
 
 PROSE = prose.load(__name__)
 
