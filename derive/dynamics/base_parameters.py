@@ -39,6 +39,11 @@ from derive.models.model import Model
 
 @dataclass(frozen=True)
 class BaseParameters:
+    """The identifiable combinations β of a model's standard parameters π: τ = Y π = Y_b β.
+
+    Y_b is the columns ``columns`` of the regressor Y; β_k = π_{b_k} + Σ c π_d over ``terms[k]``.
+    """
+
     pi: tuple[sp.Symbol, ...]        # the standard parameters, Y's columns
     columns: tuple[int, ...]         # indices into pi of the base regressor's columns
     base: tuple[sp.Symbol, ...]      # β, one per retained column
@@ -53,6 +58,7 @@ class BaseParameters:
 
     @property
     def count(self) -> int:
+        """The number of base parameters: the rank of Y over all states."""
         return len(self.columns)
 
     def values(self, pi_values: dict) -> dict[sp.Symbol, sp.Expr]:

@@ -67,7 +67,7 @@ def load(ref: str | Path) -> Model:
 
 
 def load_model(path: str | Path) -> Model:
-    """A model file (TOML) by path; see :func:`read_model_file` for what is refused."""
+    """A model file (TOML) by path; see :func:`derive.models.bounds.read_model_file` for what is refused."""
     try:
         text = read_model_file(path, MAX_TOML_BYTES).decode("utf-8")
     except UnicodeDecodeError:
