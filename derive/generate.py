@@ -21,6 +21,7 @@ from derive.reports.markdown import dynamics_report, kinematics_report
 from derive.reports.ops import ops_md
 from derive.reports.plots import figures
 from derive.reports.scaling import products as scaling_products
+from derive.reports.trajectory import Trajectories
 from derive.reports.trajectory import products as trajectory_products
 from derive.thesis.outputs import products as thesis_products
 
@@ -52,8 +53,9 @@ def products(progress: Callable[[str], None] = lambda _: None) -> dict[str, str 
     progress("thesis diff: checking every transcribed formula")
     out.update(thesis_products())
     progress("trajectories of thesis 3.3-3.4: joint motion, torques, figures")
-    out.update(trajectory_products())
-    out.update(figures())
+    trajectories = Trajectories()  # sampled once: the CSVs and the figures drawn from them
+    out.update(trajectory_products(trajectories))
+    out.update(figures(trajectories))
     return dict(sorted(out.items()))
 
 

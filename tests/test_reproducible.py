@@ -70,10 +70,11 @@ files = {}
 if what == "trajectories":
     from derive.reports.plots import figures
     from derive.reports.scaling import plot_png
-    from derive.reports.trajectory import products
+    from derive.reports.trajectory import Trajectories, products
 
-    files.update(products())
-    files.update(figures())
+    run = Trajectories()
+    files.update(products(run))
+    files.update(figures(run))
     files["scaling.png"] = plot_png((committed / "scaling.csv").read_text(encoding="utf-8"))
 else:
     from derive.thesis.outputs import products

@@ -28,8 +28,14 @@ COMBOS = [(name, branch) for name in tr.PATHS for branch in BRANCHES]
 
 
 @pytest.fixture(scope="module")
-def samples():
-    return tr.all_samples()
+def run():
+    """One run of the trajectories for the module: derived and sampled once, as make derive does."""
+    return tr.Trajectories()
+
+
+@pytest.fixture(scope="module")
+def samples(run):
+    return run.all_samples
 
 
 @pytest.mark.parametrize("name, branch", COMBOS)
@@ -68,12 +74,12 @@ def test_branches_have_the_sign_of_theta2(branch, samples):
 
 
 @pytest.mark.parametrize("name, branch", COMBOS)
-def test_rates_agree_with_finite_differences_of_q(name, branch):
+def test_rates_agree_with_finite_differences_of_q(run, name, branch):
     h = 1e-5
-    q_of = lambda t: tr.joint_motion(name, branch, t)[0]  # noqa: E731
-    qd_of = lambda t: tr.joint_motion(name, branch, t)[1]  # noqa: E731
+    q_of = lambda t: run.joint_motion(name, branch, t)[0]  # noqa: E731
+    qd_of = lambda t: run.joint_motion(name, branch, t)[1]  # noqa: E731
     for t in np.linspace(0.01, 2.39, 40):
-        _, qd0, qdd0 = tr.joint_motion(name, branch, t)
+        _, qd0, qdd0 = run.joint_motion(name, branch, t)
         assert np.allclose(derivative(q_of, t, h), qd0, rtol=1e-7, atol=1e-7), t
         assert np.allclose(derivative(qd_of, t, h), qdd0, rtol=1e-6, atol=1e-6), t
         assert np.allclose(second_derivative(q_of, t, h), qdd0, rtol=1e-3, atol=1e-3), t
@@ -94,9 +100,9 @@ def test_out_of_reach_and_singular_points_are_named(monkeypatch):
     monkeypatch.setitem(tr.PATHS, "far", far)
     monkeypatch.setitem(tr.PATHS, "stretched", stretched)
     with pytest.raises(tr.TrajectoryError, match=r"out of reach at t = 0\.5 s, tool point \(x, y\) = \(2\.5, 0\)"):
-        tr.joint_motion("far", "elbow_down", 0.5)
+        tr.Trajectories().joint_motion("far", "elbow_down", 0.5)
     with pytest.raises(tr.TrajectoryError, match=r"singular configuration .* at t = 1 s"):
-        tr.joint_motion("stretched", "elbow_up", 1.0)
+        tr.Trajectories().joint_motion("stretched", "elbow_up", 1.0)
 
 
 def test_siciliano_arm_has_the_kinematics_used_for_the_paths():
@@ -266,13 +272,13 @@ def test_values_below_the_resolution_of_their_column_are_zero():
     assert back[0, 1] == 2.5 and back[1, 2] == 3e-17
 
 
-def test_figures_are_drawn_from_the_written_numbers():
+def test_figures_are_drawn_from_the_written_numbers(run):
     """The arm points of the configuration figures: forward kinematics of the written angles."""
-    rows = tr.written_samples()[("curve", "elbow_up")]
+    rows = run.written_samples[("curve", "elbow_up")]
     fk = _fk()
     for row in rows[::10]:
         elbow, tip = arm_points(row[1], row[2])
         assert np.allclose(tip, fk(row[1:3]), rtol=0, atol=1e-14)
         assert np.hypot(*elbow) == pytest.approx(1.0, abs=1e-15)
-    assert tr.csv_text(tr.all_samples()[("curve", "elbow_up")]) == \
+    assert tr.csv_text(run.all_samples[("curve", "elbow_up")]) == \
         (GENERATED / "trajectories" / "curve_elbow_up.csv").read_text(encoding="utf-8")

@@ -20,7 +20,7 @@ from derive.codegen.printers.base import UnprintableError
 from derive.codegen.printers.c import CPrinter
 from derive.codegen.printers.casadi import CasadiPrinter
 from derive.codegen.printers.octave import OctavePrinter
-from derive.codegen.render import render
+from derive.codegen.render import Layouts
 
 
 def code_names(low: Lowered) -> CodeNames:
@@ -107,7 +107,8 @@ def _used(low: Lowered) -> set:
     return used
 
 
-def emit_c(low: Lowered, header_name: str, names: CodeNames | None = None) -> tuple[str, str]:
+def emit_c(low: Lowered, header_name: str, names: CodeNames | None = None,
+           layouts: Layouts | None = None) -> tuple[str, str]:
     """The C99 header and source of one lowered function (see docs/generated-code.md)."""
     fn = low.function
     names = names or code_names(low)
@@ -120,11 +121,12 @@ def emit_c(low: Lowered, header_name: str, names: CodeNames | None = None) -> tu
         lines += show.entries(o, M, lambda i, j, text: f"{o.name}[{i * cols + j}] = {text};", skip_zeros=False)
     signature = ", ".join([f"const double *{i.name}" for i in fn.inputs] + [f"double *{o.name}" for o in fn.outputs])
     common = dict(fn=fn, signature=signature, io_doc=_io_doc(fn, names), header=header_name)
-    return (render("c/function.h.j2", guard=header_guard(fn.name), **common),
-            render("c/function.c.j2", lines=lines, unused=unused, **common))
+    layouts = layouts or Layouts()
+    return (layouts.render("c/function.h.j2", guard=header_guard(fn.name), **common),
+            layouts.render("c/function.c.j2", lines=lines, unused=unused, **common))
 
 
-def emit_octave(low: Lowered, names: CodeNames | None = None) -> str:
+def emit_octave(low: Lowered, names: CodeNames | None = None, layouts: Layouts | None = None) -> str:
     """The Octave/MATLAB function file of one lowered function."""
     fn = low.function
     names = names or code_names(low)
@@ -134,11 +136,11 @@ def emit_octave(low: Lowered, names: CodeNames | None = None) -> str:
     for o, M in zip(fn.outputs, low.outputs):
         lines.append(f"{o.name} = zeros({o.shape[0]}, {o.shape[1]});")
         lines += show.entries(o, M, lambda i, j, text: f"{o.name}({i + 1}, {j + 1}) = {text};", skip_zeros=True)
-    return render("matlab/function.m.j2", fn=fn, io_doc=_io_doc(fn, names), lines=lines, unused=unused,
-                  inputs=", ".join(i.name for i in fn.inputs), outputs=", ".join(o.name for o in fn.outputs))
+    return (layouts or Layouts()).render("matlab/function.m.j2", fn=fn, io_doc=_io_doc(fn, names), lines=lines,
+                                         unused=unused, inputs=", ".join(i.name for i in fn.inputs), outputs=", ".join(o.name for o in fn.outputs))
 
 
-def emit_casadi(low: Lowered, names: CodeNames | None = None) -> str:
+def emit_casadi(low: Lowered, names: CodeNames | None = None, layouts: Layouts | None = None) -> str:
     """The Python module that builds one lowered function as a casadi.Function."""
     fn = low.function
     names = names or code_names(low)
@@ -155,7 +157,8 @@ def emit_casadi(low: Lowered, names: CodeNames | None = None) -> str:
         lines.append(f"{names.valid} = {ok}")
         lines += [f"{o.name} = {o.name} * {names.valid}" for o in fn.outputs]
     outputs = [o.name for o in fn.outputs]
-    return render("casadi/function.py.j2", fn=fn, io_doc=_io_doc(fn, names), declarations=declarations,
+    return (layouts or Layouts()).render(
+        "casadi/function.py.j2", fn=fn, io_doc=_io_doc(fn, names), declarations=declarations,
                   lines=lines, inputs=", ".join(i.name for i in fn.inputs), outputs=", ".join(outputs),
                   dense_outputs=", ".join(f"casadi.densify({n})" for n in outputs),
                   input_names=", ".join(f'"{i.name}"' for i in fn.inputs),
@@ -172,6 +175,7 @@ def emit_all(functions: list[Function], progress=lambda _: None, prefix: str = "
     """
     files: dict[str, str] = {}
     manifest = []
+    layouts = Layouts()
     for fn in functions:
         progress(f"{fn.name}: emit")
         low = lower(fn)
@@ -179,9 +183,9 @@ def emit_all(functions: list[Function], progress=lambda _: None, prefix: str = "
         base = f"{fn.model}"
         h, c = f"{base}/c/{fn.name}.h", f"{base}/c/{fn.name}.c"
         m, py = f"{base}/matlab/{fn.name}.m", f"{base}/casadi/{fn.name}.py"
-        files[h], files[c] = emit_c(low, f"{fn.name}.h", names)
-        files[m] = emit_octave(low, names)
-        files[py] = emit_casadi(low, names)
+        files[h], files[c] = emit_c(low, f"{fn.name}.h", names, layouts)
+        files[m] = emit_octave(low, names, layouts)
+        files[py] = emit_casadi(low, names, layouts)
         manifest.append({
             "name": fn.name, "model": fn.model, "quantity": fn.quantity, "branch": fn.branch, "doc": fn.doc,
             "inputs": [{"name": i.name, "symbols": [s.name for s in i.symbols],

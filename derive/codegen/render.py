@@ -6,7 +6,6 @@ them as ``derive/templates/`` (pyproject.toml maps the one onto the other).
 
 from __future__ import annotations
 
-from functools import cache
 from pathlib import Path
 
 import jinja2
@@ -23,13 +22,23 @@ def template_folder() -> Path:
                             f"{_HERE.parent / 'templates'} holds c/function.c.j2; reinstall derive")
 
 
-@cache
-def environment() -> jinja2.Environment:
-    """The Jinja environment of the layouts (strict: an undefined name is an error); made once, it holds no result."""
-    return jinja2.Environment(loader=jinja2.FileSystemLoader(template_folder()), undefined=jinja2.StrictUndefined,
-                              keep_trailing_newline=True, trim_blocks=False, autoescape=False)
+class Layouts:
+    """The Jinja layouts of templates/, strict (an undefined name is an error).
+
+    Loading parses each layout once per object: emission makes one and renders every file
+    with it; a one-off :func:`render` makes its own.  Nothing is kept between objects.
+    """
+
+    def __init__(self, folder: Path | None = None):
+        self.environment = jinja2.Environment(loader=jinja2.FileSystemLoader(folder or template_folder()),
+                                              undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
+                                              trim_blocks=False, autoescape=False)
+
+    def render(self, name: str, **context) -> str:
+        """The layout ``name`` (a path under templates/) filled with ``context``."""
+        return self.environment.get_template(name).render(**context)
 
 
 def render(name: str, **context) -> str:
-    """The layout ``name`` (a path under templates/) filled with ``context``."""
-    return environment().get_template(name).render(**context)
+    """The layout ``name`` filled with ``context``, by a :class:`Layouts` of its own."""
+    return Layouts().render(name, **context)

@@ -8,8 +8,6 @@ side with the printed tables.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import sympy as sp
 
 from derive.models.model import Model
@@ -20,7 +18,6 @@ def trig_abbreviations(model: Model, lower: bool = False) -> dict[sp.Expr, sp.Sy
     return dict(_abbreviations(model.q, lower))
 
 
-@lru_cache(maxsize=16)
 def _abbreviations(q: tuple, lower: bool) -> dict[sp.Expr, sp.Symbol]:
     c, s = ("c", "s") if lower else ("C", "S")
     out: dict[sp.Expr, sp.Symbol] = {}

@@ -23,7 +23,7 @@ digits, and a value below its column's resolution is written as 0.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
+from functools import cached_property
 
 import mpmath
 import numpy as np
@@ -74,41 +74,16 @@ def times() -> list[sp.Rational]:
     return [k * STEP for k in range(int(DURATION / STEP) + 1)]
 
 
-@cache
 def arm():
     """The kinematic arm: thesis_planar2 with Siciliano's link lengths (L1 = L2 = 1 m)."""
     return load("thesis_planar2"), {"L1": 1, "L2": 1}
 
 
-@cache
-def _ik_motion(branch: str):
-    model, lengths = arm()
-    symbols, assignments, q, qd, qdd, checks = planar_ik_motion(model, branch)
-    program = Program()
-    program.assignments.extend(assignments)
-    args = [list(symbols["x"]), list(symbols["xd"]), list(symbols["xdd"]), list(model.parameters)]
-    f = lambdify(program, args, [list(q), list(qd), list(qdd)], modules="mpmath")
-    exists = lambdify(program, args, [c for c, _ in checks], modules="mpmath")
-    p = [lengths.get(s.name, 0) for s in model.parameters]  # only L1, L2 enter the kinematics
-    return f, exists, p, [m for _, m in checks]
-
-
-@cache
-def _path_derivatives(name: str) -> tuple[sp.Matrix, ...]:
+def path_derivatives(name: str) -> tuple[sp.Matrix, ...]:
+    """Position, velocity and acceleration of the tool on path ``name``, polynomials in t."""
     path = PATHS[name]
     pos = sp.Matrix([path.x, path.y])
     return pos, pos.diff(T), pos.diff(T, 2)
-
-
-def _exact_tool_motion(name: str, t) -> tuple[list[sp.Rational], ...]:
-    """Position, velocity, acceleration of the tool at time t, exactly (the paths are polynomials in t)."""
-    t = sp.Rational(t)  # a float t is taken at its exact binary value
-    return tuple([sp.Rational(v.xreplace({T: t})) for v in part] for part in _path_derivatives(name))
-
-
-def tool_motion(name: str, t: float) -> tuple[list[float], list[float], list[float]]:
-    """Position (m), velocity (m/s), acceleration (m/s^2) of the tool on a path at time t (s)."""
-    return tuple([float(v) for v in part] for part in _exact_tool_motion(name, t))
 
 
 def _mpf(value) -> mpmath.mpf:
@@ -118,64 +93,113 @@ def _mpf(value) -> mpmath.mpf:
     return mpmath.mpf(value)
 
 
-def _joint_motion(name: str, branch: str, t) -> tuple[list, list, list]:
-    """(q, qd, qdd) as mpmath numbers; call under ``mpmath.workdps(WORKING_DIGITS)``."""
-    if branch not in BRANCHES:
-        raise ValueError(f"unknown branch {branch!r}; expected one of {BRANCHES}")
-    f, exists, p, messages = _ik_motion(branch)
-    x, xd, xdd = ([_mpf(v) for v in part] for part in _exact_tool_motion(name, t))
-    p = [_mpf(sp.Rational(v)) for v in p]
-    for value, message in zip(exists(x, xd, xdd, p), messages):
-        if not value >= 0:
-            raise TrajectoryError(f"path {name!r}, branch {branch}: {message} at t = {float(t):g} s, "
-                                  f"tool point (x, y) = ({float(x[0]):.6g}, {float(x[1]):.6g}) m")
-    return tuple(f(x, xd, xdd, p))
-
-
 def _floats(values) -> np.ndarray:
     return np.array([float(v) for v in values])  # mpmath rounds to the nearest double
 
 
-def joint_motion(name: str, branch: str, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(q, qd, qdd) in rad, rad/s, rad/s^2 of the arm following a path at time t (s).
+class Trajectories:
+    """The trajectories of one run: what they need is derived once per object, each path sampled once.
 
-    Evaluated with WORKING_DIGITS decimal digits and rounded to the nearest double, so the
-    values are the same on every machine.  TrajectoryError out of reach or at a singularity.
+    The arm's joint motion per IK branch (the emitted closed form, evaluated in mpmath), the torque
+    functions of Siciliano's arm (links only, and with its motors), the tool motion of each path,
+    and the samples.  ``make derive`` makes one and hands it to the CSVs and to the figures; it
+    holds nothing beyond its own lifetime.
     """
-    with mpmath.workdps(WORKING_DIGITS):
-        return tuple(_floats(v) for v in _joint_motion(name, branch, t))
+
+    def __init__(self):
+        self._ik: dict[str, tuple] = {}
+        self._torques: dict[bool, object] = {}
+        self._paths: dict[str, tuple[sp.Matrix, ...]] = {}
+
+    def ik_motion(self, branch: str):
+        """(f, exists, p, messages): the joint motion of ``branch`` and its checks, as mpmath functions."""
+        if branch not in self._ik:
+            model, lengths = arm()
+            symbols, assignments, q, qd, qdd, checks = planar_ik_motion(model, branch)
+            program = Program()
+            program.assignments.extend(assignments)
+            args = [list(symbols["x"]), list(symbols["xd"]), list(symbols["xdd"]), list(model.parameters)]
+            f = lambdify(program, args, [list(q), list(qd), list(qdd)], modules="mpmath")
+            exists = lambdify(program, args, [c for c, _ in checks], modules="mpmath")
+            p = [lengths.get(s.name, 0) for s in model.parameters]  # only L1, L2 enter the kinematics
+            self._ik[branch] = (f, exists, p, [m for _, m in checks])
+        return self._ik[branch]
+
+    def torque_function(self, motors: bool):
+        """τ(q, qd, qdd) of Siciliano's arm as an mpmath function: link-only, or joint-side with motors."""
+        if motors not in self._torques:
+            model = numeric(load("siciliano_planar2"))
+            tau = dyn.tau(model, motors=motors)
+            self._torques[motors] = sp.lambdify([list(model.q), list(model.qd), list(model.qdd)], list(tau),
+                                                "mpmath")
+        return self._torques[motors]
+
+    def exact_tool_motion(self, name: str, t) -> tuple[list[sp.Rational], ...]:
+        """Position, velocity, acceleration of the tool at time t, exactly (the paths are polynomials in t)."""
+        if name not in self._paths:
+            self._paths[name] = path_derivatives(name)
+        t = sp.Rational(t)  # a float t is taken at its exact binary value
+        return tuple([sp.Rational(v.xreplace({T: t})) for v in part] for part in self._paths[name])
+
+    def exact_joint_motion(self, name: str, branch: str, t) -> tuple[list, list, list]:
+        """(q, qd, qdd) as mpmath numbers; call under ``mpmath.workdps(WORKING_DIGITS)``."""
+        if branch not in BRANCHES:
+            raise ValueError(f"unknown branch {branch!r}; expected one of {BRANCHES}")
+        f, exists, p, messages = self.ik_motion(branch)
+        x, xd, xdd = ([_mpf(v) for v in part] for part in self.exact_tool_motion(name, t))
+        p = [_mpf(sp.Rational(v)) for v in p]
+        for value, message in zip(exists(x, xd, xdd, p), messages):
+            if not value >= 0:
+                raise TrajectoryError(f"path {name!r}, branch {branch}: {message} at t = {float(t):g} s, "
+                                      f"tool point (x, y) = ({float(x[0]):.6g}, {float(x[1]):.6g}) m")
+        return tuple(f(x, xd, xdd, p))
+
+    def joint_motion(self, name: str, branch: str, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, qd, qdd) in rad, rad/s, rad/s^2 of the arm following a path at time t (s).
+
+        Evaluated with WORKING_DIGITS decimal digits and rounded to the nearest double, so the
+        values are the same on every machine.  TrajectoryError out of reach or at a singularity.
+        """
+        with mpmath.workdps(WORKING_DIGITS):
+            return tuple(_floats(v) for v in self.exact_joint_motion(name, branch, t))
+
+    def torques(self, q, qd, qdd, motors: bool) -> np.ndarray:
+        """Joint torques of Siciliano's arm (N m): link-only or joint-side with motors.
+
+        q, qd, qdd in rad, rad/s, rad/s^2 (floats at their binary value, or mpmath numbers).
+        """
+        with mpmath.workdps(WORKING_DIGITS):
+            return _floats(self.torque_function(motors)(*([mpmath.mpf(v) for v in x] for x in (q, qd, qdd))))
+
+    def exact_sample(self, name: str, branch: str) -> list[list[mpmath.mpf]]:
+        """Rows of COLUMNS every 0.01 s from 0 to 2.4 s inclusive, with WORKING_DIGITS digits."""
+        rows = []
+        with mpmath.workdps(WORKING_DIGITS):
+            for t in times():
+                q, qd, qdd = self.exact_joint_motion(name, branch, t)
+                taus = [self.torque_function(motors)(q, qd, qdd) for motors in (False, True)]
+                rows.append([_mpf(t), *q, *qd, *qdd, *taus[0], *taus[1]])
+        return rows
+
+    @cached_property
+    def exact_samples(self) -> dict[tuple[str, str], list[list[mpmath.mpf]]]:
+        """exact_sample of every path and branch, keyed by (path, branch)."""
+        return {(name, branch): self.exact_sample(name, branch) for name in PATHS for branch in BRANCHES}
+
+    @cached_property
+    def all_samples(self) -> dict[tuple[str, str], np.ndarray]:
+        """The samples as nearest doubles, keyed by (path, branch)."""
+        return {key: np.array([_floats(row) for row in rows]) for key, rows in self.exact_samples.items()}
+
+    @cached_property
+    def written_samples(self) -> dict[tuple[str, str], np.ndarray]:
+        """The samples as written to the CSVs (rounded): what the figures and the README show."""
+        return {key: read_csv(csv_text(rows)) for key, rows in self.exact_samples.items()}
 
 
-@cache
-def _torques(motors: bool):
-    model = numeric(load("siciliano_planar2"))
-    tau = dyn.tau(model, motors=motors)
-    return sp.lambdify([list(model.q), list(model.qd), list(model.qdd)], list(tau), "mpmath")
-
-
-def torques(q, qd, qdd, motors: bool) -> np.ndarray:
-    """Joint torques of Siciliano's arm (N m): link-only or joint-side with motors.
-
-    q, qd, qdd in rad, rad/s, rad/s^2 (floats at their binary value, or mpmath numbers).
-    """
-    with mpmath.workdps(WORKING_DIGITS):
-        return _floats(_torques(motors)(*([mpmath.mpf(v) for v in x] for x in (q, qd, qdd))))
-
-
-def exact_sample(name: str, branch: str) -> list[list[mpmath.mpf]]:
-    """Rows of COLUMNS every 0.01 s from 0 to 2.4 s inclusive, with WORKING_DIGITS digits."""
-    rows = []
-    with mpmath.workdps(WORKING_DIGITS):
-        for t in times():
-            q, qd, qdd = _joint_motion(name, branch, t)
-            taus = [_torques(motors)(q, qd, qdd) for motors in (False, True)]
-            rows.append([_mpf(t), *q, *qd, *qdd, *taus[0], *taus[1]])
-    return rows
-
-
-def sample(name: str, branch: str) -> np.ndarray:
-    """Rows of COLUMNS every 0.01 s from 0 to 2.4 s inclusive (nearest doubles of the exact motion)."""
-    return np.array([_floats(row) for row in exact_sample(name, branch)])
+def tool_motion(name: str, t: float) -> tuple[list[float], list[float], list[float]]:
+    """Position (m), velocity (m/s), acceleration (m/s^2) of the tool on a path at time t (s)."""
+    return tuple([float(v) for v in part] for part in Trajectories().exact_tool_motion(name, t))
 
 
 def column_floors(rows) -> np.ndarray:
@@ -221,25 +245,7 @@ def read_csv(text: str) -> np.ndarray:
     return np.array([[float(v) for v in line.split(",")] for line in lines])
 
 
-@cache
-def exact_samples() -> dict[tuple[str, str], list[list[mpmath.mpf]]]:
-    """exact_sample of every path and branch, keyed by (path, branch)."""
-    return {(name, branch): exact_sample(name, branch) for name in PATHS for branch in BRANCHES}
-
-
-@cache
-def all_samples() -> dict[tuple[str, str], np.ndarray]:
-    """The samples as nearest doubles, keyed by (path, branch)."""
-    return {key: np.array([_floats(row) for row in rows]) for key, rows in exact_samples().items()}
-
-
-@cache
-def written_samples() -> dict[tuple[str, str], np.ndarray]:
-    """The samples as written to the CSVs (rounded): what the figures and the README show."""
-    return {key: read_csv(csv_text(rows)) for key, rows in exact_samples().items()}
-
-
-def summary_md() -> str:
+def summary_md(run: Trajectories) -> str:
     """generated/trajectories/README.md: what the files are, the paths, and the peak torques."""
     out = ["# Trajectories of thesis 3.3-3.4", "",
            "Generated by `make derive` (`derive/reports/trajectory.py`, `derive/reports/plots.py`); do not edit.", "",
@@ -252,7 +258,7 @@ def summary_md() -> str:
     out += [f"- `{p.name}`: {p.title}; {p.note}." for p in PATHS.values()]
     out += ["", "| path | branch | max abs tau1 links | max abs tau2 links | max abs tau1 | max abs tau2 |",
             "|---|---|---:|---:|---:|---:|"]
-    for (name, branch), rows in written_samples().items():
+    for (name, branch), rows in run.written_samples.items():
         peaks = np.max(np.abs(rows[:, 7:11]), axis=0)
         out.append(f"| {name} | {branch} | " + " | ".join(f"{v:.1f}" for v in peaks) + " |")
     out += ["", "Figures `fig3_*.png` redraw the thesis's figures 3.4-3.8 and 3.10-3.17 from these data, both "
@@ -261,12 +267,13 @@ def summary_md() -> str:
     return "\n".join(out) + "\n"
 
 
-def products() -> dict[str, str]:
-    """generated/trajectories/<path>_<branch>.csv and README.md"""
-    out = {f"trajectories/{name}_{branch}.csv": csv_text(rows) for (name, branch), rows in exact_samples().items()}
-    out["trajectories/README.md"] = summary_md()
+def products(run: Trajectories | None = None) -> dict[str, str]:
+    """generated/trajectories/<path>_<branch>.csv and README.md (from ``run``, or a run of its own)."""
+    run = Trajectories() if run is None else run
+    out = {f"trajectories/{name}_{branch}.csv": csv_text(rows) for (name, branch), rows in run.exact_samples.items()}
+    out["trajectories/README.md"] = summary_md(run)
     return out
 
 
-__all__ = ["PATHS", "COLUMNS", "TrajectoryError", "times", "tool_motion", "joint_motion", "torques", "sample",
-           "csv_text", "read_csv", "written_samples", "products"]
+__all__ = ["PATHS", "COLUMNS", "TrajectoryError", "Trajectories", "times", "tool_motion", "path_derivatives",
+           "csv_text", "read_csv", "products"]
