@@ -151,3 +151,33 @@ def test_the_checker_finds_each_kind_of_violation(module, source, expected):
 ])
 def test_the_checker_accepts_downward_imports(module, source):
     assert violations(source, module, package_names=set(package_modules())) == []
+
+
+def module_level_caches(source: str, module: str) -> list[str]:
+    """Functions of a module memoised for the whole process (functools.cache, lru_cache): hidden state.
+
+    A derivation that several users share belongs in an explicit object they pass on (a
+    ``cached_property`` of it is fine: it lives and dies with that object).
+    """
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            for d in node.decorator_list:
+                target = d.func if isinstance(d, ast.Call) else d
+                name = target.attr if isinstance(target, ast.Attribute) else getattr(target, "id", "")
+                if name in ("cache", "lru_cache"):
+                    found.append(f"{module}:{node.lineno} {node.name} is memoised for the whole process")
+    return found
+
+
+def test_no_function_is_memoised_for_the_whole_process():
+    found = []
+    for module, path in package_modules().items():
+        found += module_level_caches(path.read_text(encoding="utf-8"), module)
+    assert not found, "\n".join(found)
+
+
+@pytest.mark.parametrize("source", ["from functools import cache\n@cache\ndef f():\n    return 1\n",
+                                    "import functools\n@functools.lru_cache(maxsize=4)\ndef f(x):\n    return x\n"])
+def test_the_cache_finder_finds_both_spellings(source):
+    assert module_level_caches(source, "derive.x")
