@@ -11,6 +11,7 @@ Everything else (the catalog of emitted functions, the code generator, the repor
 thesis diff) is reached through the command line: ``derive --help``.
 """
 
+from derive import moved
 from derive.algebra.program import Program
 from derive.dynamics.base_parameters import BaseParameters, base_parameters, base_regressor
 from derive.dynamics.coriolis import coriolis_matrix
@@ -41,3 +42,5 @@ __all__ = [
     # recorded derivations
     "Program",
 ]
+
+moved.install()  # the module paths before the layers (derive.loader, derive.rnea, ...) still import, with a warning

@@ -22,7 +22,7 @@ RANK = {"algebra": 0, "models": 1, "kinematics": 2, "dynamics": 3, "codegen": 4,
 # what each layer may import besides itself: everything below, except that codegen sees algebra alone
 ALLOWED = {layer: {other for other, r in RANK.items() if r < rank} for layer, rank in RANK.items()}
 ALLOWED["codegen"] = {"algebra"}
-APP = {"catalog", "generate", "cli", "__main__", "__init__"}
+APP = {"catalog", "generate", "cli", "moved", "__main__", "__init__"}
 
 
 def layer_of(module: str) -> str:
