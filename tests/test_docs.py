@@ -23,6 +23,7 @@ import pytest
 
 import derive
 from derive.cli import main
+from derive.moved import MOVED
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
@@ -185,8 +186,10 @@ CITED_PATH = re.compile(r"(?:\.venv/bin/)?((?:derive|tests|bench|examples|templa
 
 
 def resolves(dotted: str) -> bool:
-    """Whether ``derive.a.b`` names a module, or an attribute of one."""
+    """Whether ``derive.a.b`` names a module, or an attribute of one (an old path of derive.moved does not)."""
     parts = dotted.split(".")
+    if any(".".join(parts[:k]) in MOVED for k in range(1, len(parts) + 1)):
+        return False
     for k in range(len(parts), 0, -1):
         try:
             obj = importlib.import_module(".".join(parts[:k]))
