@@ -51,11 +51,17 @@ def _parser() -> argparse.ArgumentParser:
         "Symbolic kinematics and dynamics of serial robot chains, emitted as checked code."))
     p.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True, parser_class=_Parser)
+    # which chain of a robot: one set of options, the same for every command that takes a robot
+    selection = argparse.ArgumentParser(add_help=False)
+    selection.add_argument("--base", help="URDF: base link of the chain (default: the root link)")
+    selection.add_argument("--tip", help="URDF: tip link of the chain (default: the only leaf)")
     sub.add_parser("models", help="list the shipped models")
     sub.add_parser("quantities", help="list the quantities derive can emit: arguments, outputs and their shapes")
-    show = sub.add_parser("show", help="summarise a model (shipped id or path to a .toml file)")
+    show = sub.add_parser("show", parents=[selection],
+                          help="summarise a model (shipped id, path to a .toml file, or a .urdf file)")
     show.add_argument("model")
-    fk = sub.add_parser("fk", help="print forward kinematics: Ke, Kl, Kq (thesis 3.1), fk, DH, POE")
+    fk = sub.add_parser("fk", parents=[selection],
+                        help="print forward kinematics: Ke, Kl, Kq (thesis 3.1), fk, DH, POE")
     fk.add_argument("model")
     fk.add_argument("--method", choices=METHODS + ("all",), default="all")
     fk.add_argument("--at", default="", metavar="NAME=EXPR,...",
@@ -63,7 +69,7 @@ def _parser() -> argparse.ArgumentParser:
     fk.add_argument("--point", default="x,y,z", metavar="X,Y,Z", help="tool point in the last frame for Kq")
     fk.add_argument("--notation", choices=("thesis", "sympy"), default="thesis",
                     help="thesis: C1 = cos(theta1), S1 = sin(theta1) (default)")
-    dy = sub.add_parser("dynamics", help="print τ, M, C, g (or G), ∂τ/∂q, ∂τ/∂q̇ or joint forces by Newton–Euler "
+    dy = sub.add_parser("dynamics", parents=[selection], help="print τ, M, C, g (or G), ∂τ/∂q, ∂τ/∂q̇ or joint forces by Newton–Euler "
                         "(thesis 2.3.2)")
     dy.add_argument("model")
     dy.add_argument("--quantity", choices=DYNAMICS, default="tau")
@@ -72,19 +78,15 @@ def _parser() -> argparse.ArgumentParser:
     td = sub.add_parser("thesis-diff", help="check every transcribed thesis formula; print the summary")
     td.add_argument("--list", choices=("mismatch", "not-checkable", "match", "all"), default=None,
                     help="also list the entries with this status, one line each")
-    em = sub.add_parser("emit", help="derive and emit C, Octave and CasADi for a robot (URDF or model file)")
+    em = sub.add_parser("emit", parents=[selection], help="derive and emit C, Octave and CasADi for a robot (URDF or model file)")
     em.add_argument("robot", help="a .urdf file, a model .toml file, or a shipped model id")
     em.add_argument("--out", type=Path, required=True, help="output folder: new, empty, or one derive wrote before (then replaced as a whole)")
-    em.add_argument("--base", help="URDF: base link of the chain (default: the root link)")
-    em.add_argument("--tip", help="URDF: tip link of the chain (default: the only leaf)")
     em.add_argument("--id", dest="model_id", help="name prefix of the functions (default: the robot's name)")
     em.add_argument("--quantities", default=",".join(catalog.DEFAULT), metavar="Q,...",
                     help=f"what to emit, from {','.join(catalog.OFFERED)} (default: {','.join(catalog.DEFAULT)})")
-    bp = sub.add_parser("base-parameters", help="print the base parameters of a robot: the identifiable "
+    bp = sub.add_parser("base-parameters", parents=[selection], help="print the base parameters of a robot: the identifiable "
                         "combinations of its inertial parameters, as formulas, and their values")
     bp.add_argument("robot", help="a .urdf file, a model .toml file, or a shipped model id")
-    bp.add_argument("--base", help="URDF: base link of the chain (default: the root link)")
-    bp.add_argument("--tip", help="URDF: tip link of the chain (default: the only leaf)")
     gen = sub.add_parser("generate", help="regenerate generated/ from the shipped models (make derive)")
     gen.add_argument("--out", type=Path, default=Path("generated"))
     return p
@@ -147,9 +149,9 @@ def cmd_models() -> int:
     return 0
 
 
-def cmd_show(ref: str) -> int:
+def cmd_show(args) -> int:
     """derive show MODEL: joints, forms, links and motors of a model."""
-    m = robot_model(ref)
+    m = robot_model(args.model, args.base, args.tip)
     # names, title and paths are the file's text: escaped (a URDF name may hold a newline or ESC)
     print(f"{m.id}: {one_line(m.title)}\n  source: {one_line(m.source)}\n  file: {clipped(m.path, 300)}")
     print(f"  parameters: {', '.join(s.name for s in m.parameters) or '(none)'}")
@@ -165,7 +167,7 @@ def cmd_show(ref: str) -> int:
 
 def cmd_fk(args) -> int:
     """derive fk MODEL: the pose by Ke, Kl, Kq, fk, DH or POE, optionally at given values."""
-    m = robot_model(args.model)
+    m = robot_model(args.model, args.base, args.tip)
     subs = _substitutions(m, args.at)
     methods = METHODS if args.method == "all" else (args.method,)
     for method in methods:
@@ -212,7 +214,7 @@ def cmd_dynamics(args) -> int:
     from derive import dynamics as dyn
     from derive.reports.notation import grouped, thesis_dynamics_text
 
-    m = robot_model(args.model)
+    m = robot_model(args.model, args.base, args.tip)
     if args.numeric:
         m = numeric(m)
     motors = not args.no_motors
@@ -343,7 +345,7 @@ def main(argv: list[str] | None = None) -> int:
             print(catalog.markdown_table(), end="")
             return 0
         if args.command == "show":
-            return cmd_show(args.model)
+            return cmd_show(args)
         if args.command == "fk":
             return cmd_fk(args)
         if args.command == "dynamics":

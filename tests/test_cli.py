@@ -253,3 +253,32 @@ def test_urdf_robot_name_that_is_no_identifier_gives_a_derived_id(tmp_path):
     assert result.returncode == 0, result.stderr
     assert result.stderr == "derive: robot name 'Roböter Ärm' is not an identifier; using id 'Roboter_Arm'\n"
     assert result.stdout.startswith("Roboter_Arm: Roböter Ärm\n") and "1. j\\n1 (revolute" in result.stdout
+
+
+# --- one selection of the chain for every command that takes a robot ---------------------------
+
+URDF_ARM = "tests/fixtures/urdf/fixed_joints.urdf"
+
+
+@pytest.mark.parametrize("command", ["show", "fk", "dynamics", "base-parameters", "emit"])
+def test_every_robot_command_takes_the_same_selection(command):
+    text = derive(command, "--help").stdout
+    assert "--base BASE" in text and "--tip TIP" in text
+
+
+def test_show_fk_and_dynamics_follow_base_and_tip_of_a_urdf():
+    shown = derive("show", URDF_ARM, "--base", "link1", "--tip", "link3")
+    assert shown.returncode == 0 and "URDF fixed_joints.urdf, link1 -> link3" in shown.stdout
+    assert shown.stdout.count("(revolute") + shown.stdout.count("(prismatic") == 2  # joint2, joint3
+    whole = entries(derive("fk", URDF_ARM, "--method", "fk", "--notation", "sympy").stdout)
+    part = entries(derive("fk", URDF_ARM, "--base", "link1", "--method", "fk", "--notation", "sympy").stdout)
+    assert whole and part and whole.keys() == part.keys() and whole != part  # the frames of link1, not world
+    g = derive("dynamics", URDF_ARM, "--base", "link1", "--quantity", "g")
+    assert g.returncode == 0 and g.stdout.startswith("g:")
+    assert [line.split(" = ")[0].strip() for line in g.stdout.splitlines()[1:]] == ["g1", "g2"]
+
+
+@pytest.mark.parametrize("command", ["show", "fk", "dynamics"])
+def test_base_and_tip_of_a_model_file_are_refused(command):
+    line = one_error_line(derive(command, "thesis_planar2", "--tip", "link2"))
+    assert "--base and --tip apply to URDF files only" in line
