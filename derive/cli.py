@@ -54,8 +54,7 @@ def _parser() -> argparse.ArgumentParser:
     # which chain of a robot: one set of options, the same for every command that takes a robot
     selection = argparse.ArgumentParser(add_help=False)
     selection.add_argument("--base", help="URDF: base link of the chain (default: the root link)")
-    selection.add_argument("--tip", help="URDF: tip link of the chain (default: the leaf that fixed joints lead "
-                                         "to from the last moving link)")
+    selection.add_argument("--tip", help="URDF: tip link of the chain (default: the only leaf)")
     sub.add_parser("models", help="list the shipped models")
     sub.add_parser("quantities", help="list the quantities derive can emit: arguments, outputs and their shapes")
     show = sub.add_parser("show", parents=[selection],

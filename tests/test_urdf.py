@@ -48,7 +48,7 @@ ROBOTS = {
     "prismatic": (lambda: FIXTURES / "prismatic.urdf", None),
     "rpy_inertia": (lambda: FIXTURES / "rpy_inertia.urdf", None),
     "double_pendulum": (lambda: _published("double_pendulum_description/urdf/double_pendulum.urdf"), None),
-    "ur5": (lambda: _published("ur_description/urdf/ur5_robot.urdf"), "tool0"),
+    "ur5": (lambda: _published("ur_description/urdf/ur5_robot.urdf"), None),
     "xarm7": (lambda: _published("xarm_description/urdf/xarm7.urdf"), None),
 }
 
@@ -421,19 +421,3 @@ def test_rows_of_fixed_joints_with_generic_rpy_fold_in_linear_time(tmp_path):
         R_q = np.array(quat.to_matrix(local.quaternion).evalf(20).tolist(), float)
         assert np.abs(R_q - R).max() < 1e-15  # the quaternion is that of the rounded rotation
     assert seconds[40] < 8 * seconds[10] + 2, seconds
-
-
-def test_the_default_tip_is_the_leaf_fixed_joints_lead_to(tmp_path):
-    """The tool centre point below the last moving link (as panda_hand_tcp below panda_link8)."""
-    chain = load_urdf(FIXTURES / "fixed_joints.urdf")
-    assert chain.model.source.endswith("-> tool")
-    assert chain.model.tool == load_urdf(FIXTURES / "fixed_joints.urdf", tip="tool").model.tool
-    assert chain.model.tool != load_urdf(FIXTURES / "fixed_joints.urdf", tip="link3").model.tool
-    two = (FIXTURES / "fixed_joints.urdf").read_text(encoding="utf-8").replace(
-        "</robot>", '<link name="camera"/><joint name="link3_to_camera" type="fixed">'
-                    '<parent link="link3"/><child link="camera"/></joint></robot>')
-    path = tmp_path / "two_leaves.urdf"
-    path.write_text(two, encoding="utf-8")
-    with pytest.raises(ModelError, match="lead to several links; choose the tip link among: camera, tool"):
-        load_urdf(path)
-    assert load_urdf(path, tip="camera").model.source.endswith("-> camera")

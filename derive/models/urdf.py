@@ -243,10 +243,7 @@ def _merge(name: str, parts: list[tuple[sp.Matrix, _Inertial]]) -> Link:
 
 def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
               model_id: str | None = None) -> UrdfChain:
-    """The serial chain from ``base`` (default: the root link) to ``tip``.
-
-    The default tip is the leaf that fixed joints lead to from the last moving link (the tool
-    centre point), when the tree below ``base`` has one last moving link and it one such leaf.
+    """The serial chain from ``base`` (default: the root link) to ``tip`` (default: the only leaf).
 
     ``model_id`` (an identifier, checked by the caller) replaces the id made from
     the robot name; :attr:`UrdfChain.id_was_derived` says whether that name had to
@@ -271,7 +268,7 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
             r.fail("", f"no moving joint below the base link {quoted(base)}")
         if len(leaves) != 1:
             r.fail("tip", f"the tree branches; choose the tip link among: {listing(leaves, 20)}")
-        tip = _fixed_leaf(r, leaves[0], children)
+        tip = leaves[0]
     chain = []  # joints from base to tip; ends at a root since the tree has no loops
     link = tip
     while link != base:
@@ -440,22 +437,6 @@ def _moving_leaves(base: str, children: dict[str, list[_Joint]], by_child: dict[
     for link in reversed(order):  # children before parents
         moving_below[link] = any(j.type != "fixed" or moving_below[j.child] for j in children.get(link, []))
     return sorted(link for link in order[1:] if not moving_below[link] and by_child[link].type != "fixed")
-
-
-def _fixed_leaf(r: _Reader, link: str, children: dict[str, list[_Joint]]) -> str:
-    """The leaf that fixed joints lead to from the last moving link (a tool centre point, such as
-    panda_hand_tcp), when there is one; ``link`` itself when nothing hangs below it."""
-    leaves, stack = [], [link]
-    while stack:
-        name = stack.pop()
-        below = children.get(name, [])  # only fixed joints: ``link`` has no moving joint below it
-        if not below:
-            leaves.append(name)
-        stack.extend(j.child for j in below)
-    if len(leaves) != 1:
-        r.fail("tip", f"fixed joints below {quoted(link)} lead to several links; choose the tip link among: "
-                      f"{listing(sorted(leaves), 20)}")
-    return leaves[0]
 
 
 def _carry_fixed(r: _Reader, link: str, frame: int, pose: sp.Matrix, children, on_chain, carried):
