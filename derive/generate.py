@@ -21,8 +21,7 @@ from derive.reports.markdown import dynamics_report, kinematics_report
 from derive.reports.ops import ops_md
 from derive.reports.plots import figures
 from derive.reports.scaling import products as scaling_products
-from derive.reports.trajectory import Trajectories
-from derive.reports.trajectory import products as trajectory_products
+from derive.reports.trajectory import Trajectories, products as trajectory_products
 from derive.thesis.outputs import products as thesis_products
 
 REPO_ROOT = Path(__file__).resolve().parent.parent

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from derive import catalog
-from derive.cli import DYNAMICS, _parser
+from derive.cli import DYNAMICS, main
 from derive.models.loader import load
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -68,10 +68,11 @@ def test_every_shipped_quantity_is_in_the_registry_and_emitted():
             assert any(e.startswith(f"{shipped.prefix}_{name.lower()}") for e in emitted), (shipped.prefix, name)
 
 
-def test_the_command_line_offers_what_the_registry_offers():
-    emit = next(a for a in _parser()._subparsers._group_actions[0].choices["emit"]._actions
-                if a.dest == "quantities")
-    assert emit.default == ",".join(catalog.DEFAULT)
+def test_the_command_line_offers_what_the_registry_offers(capsys):
+    with pytest.raises(SystemExit):
+        main(["emit", "--help"])
+    help_text = "".join(capsys.readouterr().out.split())  # argparse wraps the lists anywhere
+    assert f"(default:{','.join(catalog.DEFAULT)})" in help_text and ",".join(catalog.OFFERED) in help_text
     assert set(catalog.DEFAULT) <= set(catalog.OFFERED)
     assert {q.name for q in catalog.QUANTITIES if q.value is not None} <= set(DYNAMICS)
     done = subprocess.run([sys.executable, "-m", "derive", "emit", "thesis_planar2", "--out", "unused",

@@ -23,9 +23,9 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-import sympy as sp
 import pytest
 
+from derive.kinematics.forward import entries
 from derive.models.loader import load_model_text
 from reference.chains import generic_chain_text
 from reference.fk import fk_np
@@ -149,17 +149,9 @@ def test_recorded_steps_equal_the_closed_form(method):
     for s, e in steps:
         values[s] = e.xreplace(values)
     rng = np.random.default_rng(7)
-    symbols = sorted(set().union(*(sp.sympify(e).free_symbols for e in _entries(closed))), key=str)
+    symbols = sorted(set().union(*(sp.sympify(e).free_symbols for e in entries(closed))), key=str)
     for _ in range(5):
         at = {s: sp.Float(rng.uniform(-2, 2)) for s in symbols}
-        got = np.array([float(sp.sympify(e).xreplace(values).xreplace(at)) for e in _entries(recorded)])
-        want = np.array([float(sp.sympify(e).xreplace(at)) for e in _entries(closed)])
+        got = np.array([float(sp.sympify(e).xreplace(values).xreplace(at)) for e in entries(recorded)])
+        want = np.array([float(sp.sympify(e).xreplace(at)) for e in entries(closed)])
         np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
-
-
-def _entries(value) -> list:
-    """The entries of a matrix, or of a tuple of matrices (Kq's point and quaternion), in order."""
-    if isinstance(value, sp.MatrixBase):
-        return list(value)
-    return [e for part in value for e in _entries(part)]
-

@@ -38,7 +38,7 @@ from derive.models.urdf import UrdfChain
 
 __all__ = ["structured", "joint_motion", "local_transforms", "Kl", "fk", "base_transforms", "Ke", "home_pose",
            "joint_quaternion", "KqStep", "Kq_steps", "Kq", "Kq_one_line", "Kq_dual", "dh_transforms",
-           "dh_fk", "space_screws", "poe_space", "poe_local", "frames", "jacobian", "link_poses"]
+           "dh_fk", "space_screws", "poe_space", "poe_local", "frames", "jacobian", "link_poses", "entries"]
 
 
 # Closed forms of at most this many tree nodes (all entries together) are written out;
@@ -56,10 +56,11 @@ def _product(matrices, program: Program | None = None) -> sp.Matrix:
     return reduce(lambda a, b: keep(a * b), matrices, sp.eye(4))
 
 
-def _entries(value) -> list:
+def entries(value) -> list:
+    """The entries of a matrix, or of a tuple of matrices (Kq's point and quaternion), in order."""
     if isinstance(value, sp.MatrixBase):
         return list(value)
-    return [e for part in value for e in _entries(part)]
+    return [e for part in value for e in entries(part)]
 
 
 def inlined_size(program: Program, exprs) -> int:
@@ -88,11 +89,11 @@ def structured(build, model: Model, *args, budget: int = CLOSED_FORM_NODES) -> S
     build, polynomial in the joints.
     """
     program = Program("k")
-    if inlined_size(program, _entries(build(model, *args, program=program))) <= budget:
+    if inlined_size(program, entries(build(model, *args, program=program))) <= budget:
         return Structured(build(model, *args), ())
     program = Program("k")
     value = build(fold_constants(model), *args, program=program)
-    return Structured(value, tuple(program.needed(_entries(value))))
+    return Structured(value, tuple(program.needed(entries(value))))
 
 
 def joint_motion(joint: Joint) -> sp.Matrix:
