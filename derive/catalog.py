@@ -64,9 +64,12 @@ class Workspace:
         return Chain.of(self.model, motors=self.motors)
 
     def inputs(self, *groups: str) -> tuple[Input, ...]:
-        """The argument arrays q, qd, qdd named in ``groups`` (in that order), then p if the model has any."""
-        symbols = {"q": self.model.q, "qd": self.model.qd, "qdd": self.model.qdd}
-        out = [Input(g, tuple(symbols[g])) for g in groups]
+        """The argument arrays named in ``groups`` (in that order), then p if the model has any.
+
+        q, qd and qdd are always there; ``OPTIONAL`` ones (g0, payload) only when the model has them
+        (``--gravity symbolic``, ``--payload symbolic``)."""
+        symbols = {"q": self.model.q, "qd": self.model.qd, "qdd": self.model.qdd, **dict(self.model.inputs)}
+        out = [Input(g, tuple(symbols[g])) for g in groups if g in symbols]
         if self.model.parameters:
             out.append(Input("p", tuple(self.model.parameters)))
         return tuple(out)
@@ -85,7 +88,8 @@ class Quantity:
     ``offered``: ``derive emit`` accepts it (``default``: emitted when
     ``--quantities`` is not given); ``build``: the Functions of one model;
     ``value``: for the dynamics, the derivation itself (``derive dynamics`` prints it).
-    Shapes are ``rows x columns`` in n (joints), m (motors) and b (base parameters).
+    Shapes are ``rows x columns`` in n (joints), m (motors), f (friction parameters) and b (base
+    parameters).  Arguments in ``OPTIONAL`` are there only when the model has them.
     """
 
     name: str
@@ -194,31 +198,46 @@ def _ik_motion(ws: Workspace) -> list[Function]:
 # --- dynamics --------------------------------------------------------------------------------
 
 
+def friction_note(model: Model) -> str:
+    """What the header of a function with joint friction says of it ("" without)."""
+    if not model.friction:
+        return ""
+    laws = {"viscous": "Fv*qd", "coulomb": "Fc*sign(qd)", "offset": "tau_off"}
+    return (f" Joint friction included: {' + '.join(laws[t] for t in model.friction)} per joint"
+            + (", with sign(0) = 0 (no Coulomb torque at rest)." if "coulomb" in model.friction else "."))
+
+
 def _recorded(quantity: str, value: Callable[..., sp.Matrix], groups: tuple[str, ...], output: str,
-              doc: str) -> Callable[[Workspace], list[Function]]:
+              doc: str, frictional: bool = False) -> Callable[[Workspace], list[Function]]:
     """The build of a quantity whose matrix ``value(model, motors=, program=)`` records its steps in a
     program of the function's own."""
     def build(ws: Workspace) -> list[Function]:
         program = Program()
         matrix = value(ws.model, motors=ws.motors, program=program, chain=ws.chain)
-        return [Function(ws.name(quantity), ws.model.id, quantity, doc, ws.inputs(*groups),
+        text = doc + friction_note(ws.model) if frictional else doc
+        return [Function(ws.name(quantity), ws.model.id, quantity, text, ws.inputs(*groups),
                          (Output(output, Matrix(matrix)),), tuple(program.assignments))]
     return build
 
 
 STATE = ("q", "qd", "qdd")
-_inverse_dynamics = _recorded("tau", dyn.tau, STATE, "tau",
-                              "Inverse dynamics tau(q, qd, qdd) by recursive Newton-Euler (thesis 2.3.2).")
-_mass_matrix = _recorded("M", dyn.mass_matrix, ("q",), "M", "Joint-space mass matrix M(q).")
-_coriolis = _recorded("C", dyn.coriolis_matrix, ("q", "qd"), "C",
+# argument arrays that only a model made with --gravity symbolic or --payload symbolic has
+OPTIONAL = {"g0": "with --gravity symbolic", "payload": "with --payload symbolic"}
+GRAVITY, INERTIA = ("g0",), ("payload",)  # what each quantity depends on, beyond its state
+_inverse_dynamics = _recorded("tau", dyn.tau, STATE + GRAVITY + INERTIA, "tau",
+                              "Inverse dynamics tau(q, qd, qdd) by recursive Newton-Euler (thesis 2.3.2).", True)
+_mass_matrix = _recorded("M", dyn.mass_matrix, ("q",) + INERTIA, "M", "Joint-space mass matrix M(q).")
+_coriolis = _recorded("C", dyn.coriolis_matrix, ("q", "qd") + INERTIA, "C",
                       "Coriolis/centrifugal matrix C(q, qd) of the Christoffel symbols (Mdot - 2C skew).")
-_gravity = _recorded("g", dyn.gravity_vector, ("q",), "g", "Gravity torques g(q) = tau(q, 0, 0).")
-_dtau_dq = _recorded("dtau_dq", dtau_dq, STATE, "dtau_dq",
+_gravity = _recorded("g", dyn.gravity_vector, ("q",) + GRAVITY + INERTIA, "g",
+                     "Gravity torques g(q) = tau(q, 0, 0).")
+_dtau_dq = _recorded("dtau_dq", dtau_dq, STATE + GRAVITY + INERTIA, "dtau_dq",
                      "Partial derivatives of the inverse dynamics, dtau_dq(i, j) = d tau_i / d q_j at (q, qd, qdd), "
                      "in closed form (the Newton-Euler recursion differentiated step by step).")
-_dtau_dqd = _recorded("dtau_dqd", dtau_dqd, STATE, "dtau_dqd",
+_dtau_dqd = _recorded("dtau_dqd", dtau_dqd, STATE + INERTIA, "dtau_dqd",
                       "Partial derivatives of the inverse dynamics, dtau_dqd(i, j) = d tau_i / d qd_j at (q, qd, qdd), "
-                      "in closed form (the Newton-Euler recursion differentiated step by step; d tau / d qdd is M).")
+                      "in closed form (the Newton-Euler recursion differentiated step by step; d tau / d qdd is M).",
+                      True)
 
 
 def _forward_dynamics(ws: Workspace) -> list[Function]:
@@ -229,9 +248,9 @@ def _forward_dynamics(ws: Workspace) -> list[Function]:
     doc = ("Forward dynamics qdd = M(q)^-1 (tau - C(q, qd) qd - g(q)), by an L D L^T solve. M must be "
            f"positive definite: where pivot j of L D L^T is not above {float(dyn.SINGULAR_PIVOT):g} tr M "
            "(joints whose links carry no mass or inertia, or a singular configuration) there is no result: "
-           "C returns j, Octave raises an error, CasADi gives NaN.")
+           "C returns j, Octave raises an error, CasADi gives NaN." + friction_note(ws.model))
     inputs = ws.inputs("q", "qd")
-    inputs = inputs[:2] + (Input("tau", applied),) + inputs[2:]
+    inputs = inputs[:2] + (Input("tau", applied),) + ws.inputs(*GRAVITY, *INERTIA)
     return [Function(ws.name("qdd"), ws.model.id, "qdd", doc, inputs, (Output("qdd", Matrix(value)),),
                      tuple(program.assignments), checks=checks)]
 
@@ -241,8 +260,9 @@ def _regressor(ws: Workspace) -> list[Function]:
     value, pi = regressor(ws.model, program=program)
     doc = (f"Dynamic regressor Y(q, qd, qdd), {value.rows} x {value.cols}: tau = Y pi, linear in the "
            f"standard parameters pi (joint frames; XX..ZZ about the joint origin, MX..MZ = m c, M, and "
-           f"rotor IA, MA): pi = ({', '.join(s.name for s in pi)}).")
-    return [Function(ws.name("regressor"), ws.model.id, "regressor", doc, ws.inputs(*STATE),
+           f"rotor IA, MA{'; joint friction FV, FC, OFF' if ws.model.friction else ''}): "
+           f"pi = ({', '.join(s.name for s in pi)})." + friction_note(ws.model))
+    return [Function(ws.name("regressor"), ws.model.id, "regressor", doc, ws.inputs(*STATE, *GRAVITY),
                      (Output("Y", Matrix(value)),), tuple(program.assignments))]
 
 
@@ -252,7 +272,7 @@ def _base_regressor(ws: Workspace) -> list[Function]:
     doc = (f"Base regressor Yb(q, qd, qdd), {value.rows} x {value.cols}: tau = Yb beta, beta the "
            f"{bp.count} base parameters (identifiable combinations of the standard parameters of the "
            f"regressor; formulas in base_parameters.md): beta = ({', '.join(s.name for s in bp.base)}).")
-    return [Function(ws.name("base_regressor"), ws.model.id, "base_regressor", doc, ws.inputs(*STATE),
+    return [Function(ws.name("base_regressor"), ws.model.id, "base_regressor", doc, ws.inputs(*STATE, *GRAVITY),
                      (Output("Yb", Matrix(value)),), tuple(program.assignments))]
 
 
@@ -260,7 +280,8 @@ def _joint_forces(ws: Workspace) -> list[Function]:
     F = dyn.forces(ws.model, motors=ws.motors, chain=ws.chain)
     value = sp.Matrix([e for Fi in F for e in Fi[3:5]])
     doc = "Joint forces (f1x, f1y, f2x, f2y, ...): force of link i-1 on link i along x_i, y_i, in frame i."
-    return [Function(ws.name("forces"), ws.model.id, "forces", doc, ws.inputs(*STATE), (Output("f", Matrix(value)),))]
+    return [Function(ws.name("forces"), ws.model.id, "forces", doc, ws.inputs(*STATE, *GRAVITY, *INERTIA),
+                     (Output("f", Matrix(value)),))]
 
 
 QUANTITIES: tuple[Quantity, ...] = (
@@ -284,24 +305,24 @@ QUANTITIES: tuple[Quantity, ...] = (
              ("x", "xd", "xdd", "p"), (("q", "2 x 1"), ("qd", "2 x 1"), ("qdd", "2 x 1")), _ik_motion,
              reported_as="ik"),
     Quantity("tau", "dynamics", "inverse dynamics by recursive Newton-Euler (thesis 2.3.2)",
-             ("q", "qd", "qdd", "p"), (("tau", "n x 1"),), _inverse_dynamics, offered=True, default=True, value=dyn.tau),
+             ("q", "qd", "qdd", "g0", "payload", "p"), (("tau", "n x 1"),), _inverse_dynamics, offered=True, default=True, value=dyn.tau),
     Quantity("forces", "dynamics", "planar joint forces (f_ix, f_iy) of link i-1 on link i, frame i",
-             ("q", "qd", "qdd", "p"), (("f", "2n x 1"),), _joint_forces),
-    Quantity("M", "dynamics", "joint-space mass matrix", ("q", "p"), (("M", "n x n"),), _mass_matrix,
+             ("q", "qd", "qdd", "g0", "payload", "p"), (("f", "2n x 1"),), _joint_forces),
+    Quantity("M", "dynamics", "joint-space mass matrix", ("q", "payload", "p"), (("M", "n x n"),), _mass_matrix,
              offered=True, default=True, value=dyn.mass_matrix),
     Quantity("C", "dynamics", "Coriolis matrix of the Christoffel symbols (Mdot - 2C skew)",
-             ("q", "qd", "p"), (("C", "n x n"),), _coriolis, offered=True, default=True, value=dyn.coriolis_matrix),
-    Quantity("g", "dynamics", "gravity torques g(q) = tau(q, 0, 0)", ("q", "p"), (("g", "n x 1"),), _gravity,
+             ("q", "qd", "payload", "p"), (("C", "n x n"),), _coriolis, offered=True, default=True, value=dyn.coriolis_matrix),
+    Quantity("g", "dynamics", "gravity torques g(q) = tau(q, 0, 0)", ("q", "g0", "payload", "p"), (("g", "n x 1"),), _gravity,
              offered=True, default=True, value=dyn.gravity_vector),
     Quantity("qdd", "dynamics", "forward dynamics by an L D L^T solve of M; C returns the failing pivot",
-             ("q", "qd", "tau", "p"), (("qdd", "n x 1"),), _forward_dynamics, offered=True, default=True),
+             ("q", "qd", "tau", "g0", "payload", "p"), (("qdd", "n x 1"),), _forward_dynamics, offered=True, default=True),
     Quantity("regressor", "dynamics", "dynamic regressor: tau = Y pi, pi the standard inertial parameters",
-             ("q", "qd", "qdd", "p"), (("Y", "n x 10n+2m"),), _regressor, offered=True),
+             ("q", "qd", "qdd", "g0", "p"), (("Y", "n x 10n+2m+f"),), _regressor, offered=True),
     Quantity("base_regressor", "dynamics", "base regressor: tau = Yb beta, beta the base parameters",
-             ("q", "qd", "qdd", "p"), (("Yb", "n x b"),), _base_regressor, offered=True),
-    Quantity("dtau_dq", "dynamics", "partial derivatives d tau / d q", ("q", "qd", "qdd", "p"),
+             ("q", "qd", "qdd", "g0", "p"), (("Yb", "n x b"),), _base_regressor, offered=True),
+    Quantity("dtau_dq", "dynamics", "partial derivatives d tau / d q", ("q", "qd", "qdd", "g0", "payload", "p"),
              (("dtau_dq", "n x n"),), _dtau_dq, offered=True, value=dtau_dq),
-    Quantity("dtau_dqd", "dynamics", "partial derivatives d tau / d qd", ("q", "qd", "qdd", "p"),
+    Quantity("dtau_dqd", "dynamics", "partial derivatives d tau / d qd", ("q", "qd", "qdd", "payload", "p"),
              (("dtau_dqd", "n x n"),), _dtau_dqd, offered=True, value=dtau_dqd),
 )
 REGISTRY: dict[str, Quantity] = {q.name: q for q in QUANTITIES}
@@ -372,5 +393,7 @@ def markdown_table() -> str:
     for q in QUANTITIES:
         outputs = ", ".join(f"`{name}` {shape}" for name, shape in q.outputs)
         emit = "default" if q.default else "on request" if q.offered else "shipped models only"
-        lines.append(f"| `{q.name}` | {q.summary} | {', '.join(q.arguments)} | {outputs} | {emit} |")
-    return "\n".join(lines) + "\n"
+        arguments = ", ".join(f"[{a}]" if a in OPTIONAL else a for a in q.arguments)
+        lines.append(f"| `{q.name}` | {q.summary} | {arguments} | {outputs} | {emit} |")
+    notes = "; ".join(f"[{a}] only {when}" for a, when in OPTIONAL.items())
+    return "\n".join(lines) + f"\n\nArguments in brackets are there only where they apply: {notes}.\n"

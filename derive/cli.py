@@ -10,7 +10,6 @@ terminal.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 import warnings
 from pathlib import Path
@@ -26,6 +25,9 @@ from derive.codegen.printers.base import UnprintableError
 from derive.models.bounds import ID_PATTERN, is_identifier
 from derive.models.loader import available_models, load
 from derive.models.model import Model, ModelError, numeric
+from derive.models.selection import (FRICTION_CHOICES, Selection, SelectionError, parse_gravity, parse_lock,
+                                     parse_payload, select, split_top_level)
+from derive.models.urdf import SNAP
 from derive.reports.notation import matrix_entries, step_entries, thesis_text
 
 EXIT_USAGE = 2
@@ -54,7 +56,20 @@ def _parser() -> argparse.ArgumentParser:
     # which chain of a robot: one set of options, the same for every command that takes a robot
     selection = argparse.ArgumentParser(add_help=False)
     selection.add_argument("--base", help="URDF: base link of the chain (default: the root link)")
-    selection.add_argument("--tip", help="URDF: tip link of the chain (default: the only leaf)")
+    selection.add_argument("--tip", help="URDF: tip link of the chain (default: the leaf that fixed joints lead to "
+                           "from the last moving link)")
+    selection.add_argument("--lock", default="", metavar="NAME=VALUE,...",
+                           help="hold joints rigid at a value (rad or m, e.g. elbow=pi/4); URDF joints off the chain "
+                           "are locked at 0 (or the limit closest to 0) unless given here")
+    selection.add_argument("--gravity", metavar="GX,GY,GZ|symbolic",
+                           help="gravity in the base frame, m/s^2 (default: the model's, 0,0,-9.81 for a URDF); "
+                           "symbolic: an argument g0 = (gx, gy, gz)")
+    selection.add_argument("--friction", choices=tuple(FRICTION_CHOICES),
+                           help="joint friction in tau and qdd: viscous Fv*qd, coulomb Fc*sign(qd), full (both and "
+                           "the offset); default: what the model file declares, none for a URDF")
+    selection.add_argument("--payload", metavar="symbolic|m=M,c=X,Y,Z,I=...",
+                           help="a payload fixed to the tool frame: its ten inertial parameters as an argument, or "
+                           "numbers (I about the centre of mass: ixx,ixy,ixz,iyy,iyz,izz)")
     sub.add_parser("models", help="list the shipped models")
     sub.add_parser("quantities", help="list the quantities derive can emit: arguments, outputs and their shapes")
     show = sub.add_parser("show", parents=[selection],
@@ -107,20 +122,6 @@ def _substitutions(model: Model, text: str) -> dict[sp.Symbol, sp.Expr]:
     return out
 
 
-def split_top_level(text: str) -> list[str]:
-    """Split at commas outside parentheses, so atan2(1, 1) stays one item."""
-    items, depth, current = [], 0, []
-    for ch in text:
-        depth += (ch == "(") - (ch == ")")
-        if ch == "," and depth == 0:
-            items.append("".join(current))
-            current = []
-        else:
-            current.append(ch)
-    items.append("".join(current))
-    return items
-
-
 def _print_matrix(name: str, M, model: Model, notation: str, subs, steps=()) -> None:
     """``steps``: named intermediate values (a large chain's recorded products), printed first."""
     M = sp.Matrix(M).subs(subs)
@@ -151,23 +152,36 @@ def cmd_models() -> int:
 
 def cmd_show(args) -> int:
     """derive show MODEL: joints, forms, links and motors of a model."""
-    m = robot_model(args.model, args.base, args.tip)
+    chosen = selected(args.model, args)
+    m = chosen.model
     # names, title and paths are the file's text: escaped (a URDF name may hold a newline or ESC)
     print(f"{m.id}: {one_line(m.title)}\n  source: {one_line(m.source)}\n  file: {clipped(m.path, 300)}")
     print(f"  parameters: {', '.join(s.name for s in m.parameters) or '(none)'}")
     if m.values:
         print("  values: " + ", ".join(f"{s.name}={v}" for s, v in m.values))
-    print(f"  gravity: {list(m.gravity)}")
+    print(f"  gravity: [{', '.join(e.name if isinstance(e, sp.Symbol) else str(e) for e in m.gravity)}]")
+    for name, symbols in m.inputs:
+        print(f"  argument {name}: {', '.join(s.name for s in symbols)}")
+    print(f"  friction: {', '.join(m.friction) or 'none'}")
     for n, j in enumerate(m.joints, start=1):
+        friction = "".join(f", {t} {getattr(j.friction, t)}" for t in m.friction)
         print(f"  {n}. {clipped(j.name)} ({j.type}, q={j.q}, forms: {', '.join(j.given)}) "
               f"local axis {list(j.local.axis)} xyz {list(j.local.xyz)}; "
-              f"base axis {list(j.base.axis)} point {list(j.base.point)}; link {clipped(j.link.name)} m={j.link.mass}")
+              f"base axis {list(j.base.axis)} point {list(j.base.point)}; link {clipped(j.link.name)} m={j.link.mass}"
+              f"{friction}")
+    print(f"  tool: {sp.Matrix(m.tool).tolist()}")
+    if chosen.locked:
+        print("  locked: " + ", ".join(f"{clipped(name, 60)} = {value}" for name, value in chosen.locked))
+    if chosen.snapped:
+        print(f"  snapped: {len(chosen.snapped)} numbers within {SNAP:g} of an exact value, taken as it:")
+        for where, text, value in chosen.snapped:
+            print(f"    {where}: {text} -> {value}")
     return 0
 
 
 def cmd_fk(args) -> int:
     """derive fk MODEL: the pose by Ke, Kl, Kq, fk, DH or POE, optionally at given values."""
-    m = robot_model(args.model, args.base, args.tip)
+    m = selected(args.model, args).model
     subs = _substitutions(m, args.at)
     methods = METHODS if args.method == "all" else (args.method,)
     for method in methods:
@@ -214,7 +228,7 @@ def cmd_dynamics(args) -> int:
     from derive import dynamics as dyn
     from derive.reports.notation import grouped, thesis_dynamics_text
 
-    m = robot_model(args.model, args.base, args.tip)
+    m = selected(args.model, args).model
     if args.numeric:
         m = numeric(m)
     motors = not args.no_motors
@@ -253,24 +267,21 @@ def cmd_generate(out: Path) -> int:
 EXIT_CHECKER = 1
 
 
-def robot_model(ref: str, base: str | None = None, tip: str | None = None, model_id: str | None = None) -> Model:
-    """A model from a URDF file (chain base -> tip) or a model file / shipped id.
+def selection(args) -> Selection:
+    """The chain options of a command line (every command that takes a robot has them)."""
+    return Selection(base=args.base, tip=args.tip, lock=parse_lock(args.lock),
+                     gravity=None if args.gravity is None else parse_gravity(args.gravity),
+                     friction=args.friction,
+                     payload=None if args.payload is None else parse_payload(args.payload))
 
-    A URDF robot name that is no identifier gives an id made from it, and one
-    line on stderr saying so (unless ``model_id`` is given).
-    """
-    if str(ref).lower().endswith(".urdf"):
-        from derive.models.urdf import load_urdf
 
-        chain = load_urdf(ref, base=base, tip=tip, model_id=model_id)
-        if model_id is None and chain.id_was_derived:
-            print(f"derive: robot name {quoted(chain.robot_name)} is not an identifier; "
-                  f"using id {quoted(chain.model.id)}", file=sys.stderr)
-        return chain.model
-    if base or tip:
-        raise UsageError("--base and --tip apply to URDF files only")
-    model = load(ref)
-    return dataclasses.replace(model, id=model_id) if model_id else model
+def selected(ref: str, args, model_id: str | None = None):
+    """The model of ``ref`` under the command line's selection; its notes (the joints locked, an id
+    made from a robot name) go to stderr, one line each."""
+    chosen = select(ref, selection(args), model_id)
+    for note in chosen.notes:
+        print(f"derive: {note}", file=sys.stderr)
+    return chosen
 
 
 def cmd_emit(args) -> int:
@@ -285,7 +296,7 @@ def cmd_emit(args) -> int:
         raise UsageError(f"--id {quoted(args.model_id)}: expected an identifier matching {ID_PATTERN.pattern} "
                          "(letters, digits and _, not starting with a digit, at most 48 characters)")
     say = lambda msg: print(f"derive: {msg}", file=sys.stderr)  # noqa: E731
-    model = numeric(robot_model(args.robot, args.base, args.tip, args.model_id))
+    model = numeric(selected(args.robot, args, args.model_id).model)
     protected = (Path(args.robot),) if Path(args.robot).exists() else ()
     check_target(args.out, protected)  # before the derivation: a refused folder costs nothing
     say(f"{model.id}: {model.dof} joints ({', '.join(clipped(j.name, 40) for j in model.joints)})")
@@ -308,7 +319,7 @@ def cmd_base_parameters(args) -> int:
     """derive base-parameters ROBOT: the base parameters report."""
     from derive.reports.base_parameters import markdown
 
-    print(markdown(numeric(robot_model(args.robot, args.base, args.tip))), end="")
+    print(markdown(numeric(selected(args.robot, args).model)), end="")
     return 0
 
 
@@ -357,7 +368,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "base-parameters":
             return cmd_base_parameters(args)
         return cmd_generate(args.out)
-    except (ModelError, UsageError, OutputError, UnprintableError) as exc:
+    except (ModelError, UsageError, SelectionError, OutputError, UnprintableError) as exc:
         if args.debug:
             raise
         print(f"error: {one_line(str(exc))}", file=sys.stderr)

@@ -23,12 +23,13 @@ ROOT = Path(__file__).resolve().parent.parent
 MANIFEST = json.loads((ROOT / "generated" / "manifest.json").read_text(encoding="utf-8"))["functions"]
 
 
-def size(text: str, n: int, m: int, b: int | None) -> int | None:
-    """A declared dimension ('4n', '10n+2m', 'b', '6') at n joints, m motors, b base parameters."""
+def size(text: str, n: int, m: int, b: int | None, f: int = 0) -> int | None:
+    """A declared dimension ('4n', '10n+2m+f', 'b', '6') at n joints, m motors, b base parameters,
+    f friction parameters."""
     total = 0
-    for coefficient, letter in re.findall(r"(\d*)([nmb]?)(?:\+|$)", text.replace(" ", ""))[:-1]:
+    for coefficient, letter in re.findall(r"(\d*)([nmbf]?)(?:\+|$)", text.replace(" ", ""))[:-1]:
         k = int(coefficient or 1)
-        value = {"n": n, "m": m, "b": b, "": 1}[letter]
+        value = {"n": n, "m": m, "b": b, "f": f, "": 1}[letter]
         if value is None:
             return None
         total += k * value
@@ -52,7 +53,9 @@ def test_every_shipped_function_has_the_arguments_and_shapes_its_registry_entry_
                     and [o["name"] for o in entry["outputs"]] == [name for name, _ in q.outputs])
     _, model = shipped_model(entry)
     names = [i["name"] for i in entry["inputs"]]
-    assert names == [a for a in quantity.arguments if a != "p" or "p" in names], (names, quantity.arguments)
+    # p where the model has parameters; g0 and payload only with --gravity / --payload symbolic
+    assert names == [a for a in quantity.arguments if a not in catalog.OPTIONAL and (a != "p" or "p" in names)], \
+        (names, quantity.arguments)
     n, m = model.dof, sum(j.motor is not None for j in model.joints)
     for output, (_, shape) in zip(entry["outputs"], quantity.outputs):
         rows, cols = shape.split(" x ")

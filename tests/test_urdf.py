@@ -48,7 +48,7 @@ ROBOTS = {
     "prismatic": (lambda: FIXTURES / "prismatic.urdf", None),
     "rpy_inertia": (lambda: FIXTURES / "rpy_inertia.urdf", None),
     "double_pendulum": (lambda: _published("double_pendulum_description/urdf/double_pendulum.urdf"), None),
-    "ur5": (lambda: _published("ur_description/urdf/ur5_robot.urdf"), None),
+    "ur5": (lambda: _published("ur_description/urdf/ur5_robot.urdf"), "tool0"),
     "xarm7": (lambda: _published("xarm_description/urdf/xarm7.urdf"), None),
 }
 
@@ -223,7 +223,7 @@ def _write(tmp_path, text: str, name: str = "bad.urdf") -> Path:
      '</robot>', "not positive semi-definite"),
     ('<robot name="r"><link name="a"/><link name="b"/><link name="c"/><joint name="j" type="revolute">'
      '<parent link="a"/><child link="b"/></joint><joint name="k" type="revolute"><parent link="b"/>'
-     '<child link="c"/><mimic joint="j"/></joint></robot>', "joint 'k'.mimic: mimic joints are not supported"),
+     '<child link="c"/><mimic joint="j"/></joint></robot>', "joint 'k'.mimic: follows the free joint 'j' of the chain"),
 ])
 def test_bad_urdf_gets_a_clear_error_naming_file_and_field(tmp_path, text, message):
     path = _write(tmp_path, text)
@@ -237,10 +237,11 @@ def test_branching_trees_need_a_tip(tmp_path):
             '<joint name="j" type="revolute"><parent link="a"/><child link="b"/></joint>'
             '<joint name="k" type="revolute"><parent link="a"/><child link="c"/></joint></robot>')
     path = _write(tmp_path, text)
-    with pytest.raises(ModelError, match="choose the tip link among: b, c"):
+    with pytest.raises(ModelError, match=r"the tree branches at 'a' before any moving joint; choose the tip link "
+                       r"\(--tip\) among the leaves: b, c"):
         load_urdf(path)
-    with pytest.raises(ModelError, match="joint 'k': moves but is not on the chain"):
-        load_urdf(path, tip="b")
+    chain = load_urdf(path, tip="b")  # the other branch is locked at 0
+    assert chain.model.dof == 1 and chain.locked == (("k", 0),)
 
 
 def test_huge_file_is_refused_before_parsing(tmp_path, monkeypatch):

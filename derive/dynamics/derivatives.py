@@ -17,6 +17,7 @@ import sympy as sp
 from derive.algebra.differentiation import program_jacobian
 from derive.algebra.program import Program
 from derive.dynamics.chain import Chain
+from derive.dynamics.friction import joint_friction
 from derive.dynamics.newton_euler import tau
 from derive.models.model import Model
 
@@ -26,9 +27,15 @@ def tau_jacobians(model: Model, motors: bool, program: Program | None, *variable
     """∂τ/∂v (n × len(v)) for each group v of symbols; with a ``program``, in its named values (the
     recursion and its derivative are recorded there); without, in closed form."""
     work = Program() if program is None else program
-    torques = tau(model, motors, work, chain=chain)
+    torques = tau(model, motors, work, chain=chain, friction=False)
     out = tuple(program_jacobian(work, torques, v) for v in variables)
-    return out if program is not None else tuple(work.inline(M) for M in out)
+    out = out if program is not None else tuple(work.inline(M) for M in out)
+    if not model.friction:
+        return out
+    # friction, differentiated apart: d sign(x)/dx is 0 away from x = 0 (SymPy would say 2 δ(x))
+    f = joint_friction(model)
+    return tuple(M + f.jacobian(list(v)).replace(sp.DiracDelta, lambda *a: sp.Integer(0))
+                 for M, v in zip(out, variables))
 
 
 def tau_derivatives(model: Model, motors: bool = True, program: Program | None = None, *,

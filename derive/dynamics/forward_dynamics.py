@@ -1,4 +1,4 @@
-"""Forward dynamics q̈ = M⁻¹ (τ − C q̇ − G), by an L D Lᵀ factorisation of M and substitution.
+"""Forward dynamics q̈ = M⁻¹ (τ − C q̇ − G − τ_f) (τ_f: joint friction), by an L D Lᵀ factorisation of M and substitution.
 
 M is factored as L D Lᵀ (L unit lower triangular, D diagonal: the pivots) and the system
 solved by forward and back substitution, step by step, so a program records O(n³) small
@@ -11,6 +11,7 @@ import sympy as sp
 
 from derive.algebra.program import Program
 from derive.dynamics.chain import Chain, prepared
+from derive.dynamics.friction import joint_friction
 from derive.dynamics.mass_matrix import chain_mass_matrix
 from derive.dynamics.newton_euler import CLASSICAL, newton_euler
 from derive.models.model import Model
@@ -35,6 +36,8 @@ def forward_dynamics(model: Model, applied, motors: bool = True, program: Progra
     n, zero = model.dof, [0] * model.dof
     chain = prepared(model, chain, motors=motors)
     bias = newton_euler(chain, qdd=zero, program=program, arrangement=CLASSICAL).tau  # C q̇ + G
+    if model.friction:
+        bias += joint_friction(model)
     M = chain_mass_matrix(chain, program)
     keep = program.let if program is not None else (lambda e: e)
     rhs = [keep(sp.sympify(a) - b) for a, b in zip(applied, bias)]

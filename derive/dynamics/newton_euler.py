@@ -53,6 +53,7 @@ from derive.algebra.geometry import skew
 from derive.algebra.program import Program
 from derive.algebra.spatial import ad, ad_star, twist, twist_to_child, wrench_to_parent
 from derive.dynamics.chain import Chain, JointSteps, Rotor, Step, prepared
+from derive.dynamics.friction import joint_friction
 from derive.models.model import Joint, Model
 
 
@@ -349,13 +350,15 @@ def rnea(model: Model, q=None, qd=None, qdd=None, gravity=None, f_ext=None,
 
 
 def tau(model: Model, motors: bool = True, program: Program | None = None, *,
-        chain: Chain | None = None) -> sp.Matrix:
-    """Joint-side torques/forces τ(q, q̇, q̈), n×1, for the model's symbols, gravity and motors.
+        chain: Chain | None = None, friction: bool = True) -> sp.Matrix:
+    """Joint-side torques/forces τ(q, q̇, q̈), n×1, for the model's symbols, gravity, motors and the
+    joint friction the model has (``friction=False``: the rigid bodies alone).
 
     By the classical arrangement (what is emitted; equal to the thesis's form of :func:`rnea`,
     which the tests prove).  ``chain``: a prepared :class:`Chain` of ``model``.
     """
-    return newton_euler(prepared(model, chain, motors=motors), program=program, arrangement=CLASSICAL).tau
+    torques = newton_euler(prepared(model, chain, motors=motors), program=program, arrangement=CLASSICAL).tau
+    return torques + joint_friction(model) if friction and model.friction else torques
 
 
 def forces(model: Model, motors: bool = True, *, chain: Chain | None = None) -> tuple[sp.Matrix, ...]:

@@ -4,7 +4,9 @@
 XXj, XYj, XZj, YYj, YZj, ZZj (inertia about the joint-frame origin), MXj, MYj,
 MZj (first moment m·c) and Mj (mass); then, for each joint with a motor, its
 rotor's axial inertia IAj and mass MAj (the gear ratio stays a number or a
-parameter: τ is linear in k_r² I_A, not in k_r).
+parameter: τ is linear in k_r² I_A, not in k_r); then, where the model's joint friction
+acts, each joint's FVj, FCj, OFFj (viscous, Coulomb, offset: columns q̇_j, sign(q̇_j), 1 in
+row j), joint by joint.
 
 Column k of Y is our Newton–Euler recursion run with parameter k equal to one
 and every other inertial parameter zero: τ is linear in π, so that is exactly
@@ -19,6 +21,7 @@ import sympy as sp
 
 from derive.algebra.exact import substitute
 from derive.algebra.program import Program
+from derive.dynamics.friction import columns as friction_columns
 from derive.dynamics.newton_euler import tau
 from derive.models.model import Model, inertial_symbols, numeric, symbolic_inertia
 
@@ -35,13 +38,18 @@ def motor_symbols(model: Model) -> tuple[sp.Symbol, ...]:
     return tuple(out)
 
 
+def friction_symbols(model: Model) -> tuple[sp.Symbol, ...]:
+    """FVj, FCj, OFFj for each joint j (1-based), the terms of friction that act."""
+    return tuple(sp.Symbol(f"{stem}{k}", real=True) for stem, k, _, _ in friction_columns(model))
+
+
 def parameter_symbols(model: Model) -> tuple[sp.Symbol, ...]:
     """π, in the order of Y's columns: Khalil's names, except that a name the model already
     uses (a length called ``XX1``) takes the suffix ``_pi``, so that π and the model's own
     symbols never merge in a formula."""
     taken = {s.name for s in model.parameters + model.q + model.qd + model.qdd} | {s.name for s, _ in model.values}
     out = []
-    for s in inertial_symbols(model, NAMES) + motor_symbols(model):
+    for s in inertial_symbols(model, NAMES) + motor_symbols(model) + friction_symbols(model):
         name = s.name
         while name in taken:
             name += "_pi"
@@ -56,7 +64,9 @@ def parametrised(model: Model, symbols=None) -> tuple[Model, tuple[sp.Symbol, ..
     place (as many, in the same order).
     """
     pi = parameter_symbols(model) if symbols is None else tuple(symbols)
-    inertial, motors = pi[:len(NAMES) * model.dof], iter(pi[len(NAMES) * model.dof:])
+    friction = friction_columns(model)
+    rigid = pi[:len(pi) - len(friction)]
+    inertial, motors = rigid[:len(NAMES) * model.dof], iter(rigid[len(NAMES) * model.dof:])
     sym = symbolic_inertia(model, NAMES, inertial)
     values = dict(numeric(sym, keep=inertial).values)
     joints = []
@@ -66,6 +76,8 @@ def parametrised(model: Model, symbols=None) -> tuple[Model, tuple[sp.Symbol, ..
             values[Im], values[mm] = joint.motor.rotor_inertia, joint.motor.mass
             joint = dataclasses.replace(joint, motor=dataclasses.replace(joint.motor, rotor_inertia=Im, mass=mm))
         joints.append(joint)
+    for s, (_, k, term, _) in zip(pi[len(rigid):], friction):
+        values[s] = getattr(model.joints[k - 1].friction, term)
     sym = dataclasses.replace(sym, joints=tuple(joints))
     # parameters of the model that are not inertial (lengths, g, gear ratios) stay what they were
     folded = numeric(sym, keep=set(pi) | set(model.parameters))
@@ -81,8 +93,10 @@ def regressor(model: Model, program: Program | None = None) -> tuple[sp.Matrix, 
     """
     pi = parameter_symbols(model)
     sym, internal, _ = parametrised(model, tuple(sp.Dummy(s.name, real=True) for s in pi))
+    friction = friction_columns(model)
     columns = []
-    for s in internal:
+    for s in internal[:len(internal) - len(friction)]:
         unit = substitute(sym, {p: sp.Integer(int(p == s)) for p in internal})
-        columns.append(tau(unit, program=program))
+        columns.append(tau(unit, program=program, friction=False))
+    columns += [column for _, _, _, column in friction]
     return sp.Matrix.hstack(*columns), pi

@@ -29,22 +29,23 @@ from derive.algebra.messages import clipped, one_line, quoted, shown
 from derive.models.bounds import (ID_PATTERN, MAX_DOF, MAX_NAMES, MAX_TOML_BYTES, is_identifier,
                                    positive_semidefinite, read_model_file)
 from derive.models.forms import axis_lines_agree, dh_home, home_frames, local_from_base
-from derive.models.model import (DH_CONVENTIONS, JOINT_TYPES, REVOLUTE, BaseForm, DHForm, Joint, Link, LocalForm,
-                                 Matrix, Model, ModelError, Motor)
+from derive.models.model import (DH_CONVENTIONS, FRICTION_TERMS, JOINT_TYPES, REVOLUTE, BaseForm, DHForm, Friction,
+                                 Joint, Link, LocalForm, Matrix, Model, ModelError, Motor)
 
 MODELS_DIR = Path(__file__).resolve().parent  # the shipped *.toml sit beside the loader
 DEFAULT_GRAVITY = (0, 0, sp.Rational(-981, 100))
 FORMS = ("local", "dh", "base")  # priority of the canonical chain
 
 _TOP_KEYS = {"id", "title", "source", "parameters", "values", "gravity", "tool", "joints", "dh_table"}
-_DH_TABLE_KEYS = {"convention", "columns", "rows", "types", "links", "motors"}
+_DH_TABLE_KEYS = {"convention", "columns", "rows", "types", "links", "motors", "friction"}
 _DH_COLUMNS = ("alpha", "a", "d", "theta")
-_JOINT_KEYS = {"name", "type", "q", "qd", "qdd", "local", "base", "dh", "link", "motor"}
+_JOINT_KEYS = {"name", "type", "q", "qd", "qdd", "local", "base", "dh", "link", "motor", "friction"}
 _FORM_KEYS = {"local": {"axis", "xyz", "rpy"}, "base": {"axis", "point"},
               "dh": {"convention", "a", "alpha", "d", "theta"}}
 _LINK_KEYS = {"name", "mass", "com", "inertia", "lumped"}
 _INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 _MOTOR_KEYS = {"gear_ratio", "rotor_inertia", "mass"}
+_FRICTION_KEYS = set(FRICTION_TERMS)
 
 
 def available_models() -> dict[str, Path]:
@@ -190,9 +191,11 @@ class _Reader:
         # shown in summaries and written into reports: one printable line
         title, source = (one_line(self.string(data[k], k), 300) if k in data else default
                          for k, default in (("title", model_id), ("source", "")))
+        declared = {t for r in raw if r.get("friction") for t in r["friction"][1]}
         return Model(id=model_id, title=title, source=source,
                      path=self.path, joints=tuple(joints), parameters=tuple(parameters),
-                     values=tuple(values), gravity=Matrix(gravity), tool=Matrix(tool))
+                     values=tuple(values), gravity=Matrix(gravity), tool=Matrix(tool),
+                     friction=tuple(t for t in FRICTION_TERMS if t in declared))
 
     def dh_table(self, value) -> list[dict]:
         """The compact DH form: one row (alpha, a, d, theta by default) per joint, expanded to joint tables."""
@@ -208,7 +211,7 @@ class _Reader:
             self.fail("dh_table.rows", f"{len(rows)} rows, over the limit of {MAX_DOF} degrees of freedom")
         n = len(rows)
         types = value.get("types", [REVOLUTE] * n)
-        for key in ("types", "links", "motors"):
+        for key in ("types", "links", "motors", "friction"):
             if key in value and (not isinstance(value[key], list) or len(value[key]) != n):
                 self.fail(f"dh_table.{key}", f"expected a list of {n} entries, one per row")
         joints = []
@@ -220,7 +223,7 @@ class _Reader:
                 self.expr(cell, f"{where}[{k}] ({columns[k]})")  # named errors here, not in joints[i]
             joint = {"name": f"J{i + 1}", "type": types[i],
                      "dh": {"convention": value["convention"], **dict(zip(columns, row))}}
-            for key, field_name in (("links", "link"), ("motors", "motor")):
+            for key, field_name in (("links", "link"), ("motors", "motor"), ("friction", "friction")):
                 if key in value and value[key][i]:
                     joint[field_name] = value[key][i]
             joints.append(joint)
@@ -294,7 +297,18 @@ class _Reader:
         out["given"] = tuple(f for f in data if f in FORMS)
         out["link"] = self.link(data.get("link"), f"{where}.link", f"{name}_link")
         out["motor"] = self.motor(data["motor"], f"{where}.motor") if "motor" in data else None
+        out["friction"] = self.friction(data["friction"], f"{where}.friction") if "friction" in data else None
         return out
+
+    def friction(self, data, where: str) -> tuple[Friction, tuple[str, ...]]:
+        """The joint's friction coefficients, and the terms the file declares."""
+        self.table(data, where, _FRICTION_KEYS)
+        values = {}
+        for term in FRICTION_TERMS:
+            if term in data:
+                values[term] = self.expr(data[term], f"{where}.{term}") if term == "offset" else \
+                    self.positive_or_symbolic(data[term], f"{where}.{term}", allow_zero=True)
+        return Friction(**values), tuple(t for t in FRICTION_TERMS if t in data)
 
     def link(self, data, where: str, default_name: str) -> Link:
         if data is None:
@@ -384,7 +398,8 @@ class _Reader:
                 self.fail(f"{r['where']}.base", f"disagrees with the {canonical} form: axis {list(base.axis)} "
                           f"through {list(base.point)} vs {list(derived.axis)} through {list(derived.point)}")
             joints.append(Joint(r["name"], r["type"], r["q"], r["qd"], r["qdd"], lf, base,
-                                r.get("dh"), link, r["motor"], r["given"]))
+                                r.get("dh"), link, r["motor"], r["given"],
+                                r["friction"][0] if r.get("friction") else Friction()))
         if canonical != "dh" and "dh" in raw[0]:
             self.check_dh(raw, joints)
         return joints, tool

@@ -88,6 +88,19 @@ class Motor:
     mass: sp.Expr
 
 
+FRICTION_TERMS = ("viscous", "coulomb", "offset")
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Joint friction, in τ as ``viscous·q̇ + coulomb·sign(q̇) + offset`` (sign(0) = 0): N·m·s/rad,
+    N·m and N·m (N·s/m, N, N for a slider).  Which terms act is the model's ``friction``."""
+
+    viscous: sp.Expr = sp.Integer(0)
+    coulomb: sp.Expr = sp.Integer(0)
+    offset: sp.Expr = sp.Integer(0)
+
+
 @dataclass(frozen=True)
 class Link:
     """The body moved by a joint, in the joint frame.
@@ -132,6 +145,7 @@ class Joint:
     link: Link
     motor: Motor | None
     given: tuple[str, ...]  # forms written in the file, in file order
+    friction: Friction = field(default_factory=Friction)  # its coefficients; the model says which terms act
 
     @property
     def revolute(self) -> bool:
@@ -141,7 +155,12 @@ class Joint:
 @dataclass(frozen=True)
 class Model:
     """A serial chain, frozen: joints in order from the base, the symbolic parameters and their named
-    values, gravity in the base frame (m/s²) and the tool frame in the last joint frame."""
+    values, gravity in the base frame (m/s²) and the tool frame in the last joint frame.
+
+    ``friction``: the terms of the joints' :class:`Friction` that act (a subset of
+    ``FRICTION_TERMS``; none by default).  ``inputs``: named argument arrays besides q, q̇, q̈
+    and the parameters, such as ``g0`` (symbolic gravity) or ``payload``: (name, symbols).
+    """
 
     id: str
     title: str
@@ -152,6 +171,8 @@ class Model:
     values: tuple[tuple[sp.Symbol, sp.Expr], ...]  # named numeric parameters
     gravity: Matrix  # 3×1 gravitational acceleration in the base frame
     tool: Matrix = field(default_factory=lambda: Matrix(sp.eye(4)))  # end effector in frame n
+    friction: tuple[str, ...] = ()
+    inputs: tuple[tuple[str, tuple[sp.Symbol, ...]], ...] = ()
 
     @property
     def dof(self) -> int:
@@ -227,6 +248,24 @@ def joint_frame_link(link: Link) -> Link:
     inertia = None if link.inertia is None else Matrix(sp.expand(R * sp.Matrix(link.inertia) * R.T))
     return dataclasses.replace(link, first_moment=Matrix(h_j), inertia_origin=Matrix(I_j), com=com,
                                inertia=inertia, frame=Matrix(sp.eye(4)))
+
+
+def attached(link: Link, pose, body: Link) -> Link:
+    """``link`` with ``body`` fixed to it at ``pose`` (the body's frame in the link's joint frame): one
+    rigid body, whose ten parameters (about the joint-frame origin) are the sums of the two's."""
+    a = joint_frame_link(link)
+    b = joint_frame_link(dataclasses.replace(body, frame=Matrix(sp.Matrix(pose) * sp.Matrix(body.frame))))
+    mass = a.mass + b.mass
+    first = sp.Matrix(a.first_moment) + sp.Matrix(b.first_moment)
+    inertia = sp.Matrix(a.inertia_origin) + sp.Matrix(b.inertia_origin)
+    com = centre = None
+    if not (mass.free_symbols or first.free_symbols or inertia.free_symbols):
+        com = first / mass if mass != 0 else sp.zeros(3, 1)
+        K = g.skew(com)
+        centre = Matrix(inertia + mass * K * K)
+        com = Matrix(com)
+    return dataclasses.replace(a, mass=mass, first_moment=Matrix(first), inertia_origin=Matrix(inertia), com=com,
+                               inertia=centre)
 
 
 def symbolic_inertia(model: Model, names: tuple[str, ...] = INERTIAL_NAMES, symbols=None) -> Model:

@@ -5,21 +5,42 @@ refused) on regular files of at most ``MAX_FILE_BYTES`` (see
 :func:`derive.models.bounds.read_model_file`).  What is read:
 
 * joints ``revolute``, ``continuous`` (both revolute here) and ``prismatic``, with
-  ``origin`` xyz/rpy (the child frame in the parent link frame) and ``axis``;
+  ``origin`` xyz/rpy (the child frame in the parent link frame), ``axis``,
+  ``limit`` lower/upper, ``dynamics`` damping/friction (viscous and Coulomb
+  friction, used only when asked for) and ``mimic`` joint/multiplier/offset;
 * ``fixed`` joints, merged: the links they attach ride on the preceding moving
   link (masses, centres of mass and inertias combined exactly), and their
   transforms are folded into the next joint's home pose (or the tool frame);
 * link ``inertial``: origin xyz/rpy, mass, inertia (about the centre of mass, in
   the inertial frame).
 
-``floating`` and ``planar`` joints, ``mimic`` joints, links with two parents,
-closed loops of joints, and moving joints off the chosen chain are errors naming
-the joint.  Every traversal of the tree is iterative and linear in its size, so
-a chain of thousands of fixed joints loads; at most ``MAX_ELEMENTS`` links and
-as many joints are read.  Numbers are exact (decimal text -> rationals) and
-bounded as in :mod:`derive.algebra.expr`; an rpy angle within 1e-12 of a multiple of
-pi/2 is taken as that multiple, so that the usual frame rotations stay exact.
-Gravity is (0, 0, -9.81) m/s^2 unless given.
+The chain runs from ``base`` (default: the root link) to ``tip``.  The default
+tip is the leaf that fixed joints lead to from the last moving link: walking
+down from the base while exactly one branch holds moving joints, the last
+moving joint met gives that link, and the links below it through fixed joints
+alone must end in one leaf (Panda: ``panda_hand_tcp``); otherwise the tip must
+be named, and the message lists the candidates.
+
+Locked joints are rigid at a value: those asked for (``lock``), and every moving
+joint off the chain, at 0 or at the limit closest to 0.  The links of a locked
+branch ride on the chain link it hangs from, like those of fixed joints.  A
+mimic joint follows ``multiplier * q + offset`` of its leader: it is locked
+where its leader is; a follower on the chain whose leader is a free joint of
+the chain is refused (the chain rule is not supported), and so is a moving
+branch off the chain that follows a free joint.  Cycles of mimic joints are refused.
+
+Numbers are exact (decimal text -> rationals) and bounded as in
+:mod:`derive.algebra.expr`.  One snapping rule (:func:`snapped`): a number of an
+origin (xyz, rpy) or an axis within ``SNAP`` (1e-12, absolute) of k pi / n
+(n <= 12) or of +-sqrt(2)/2, +-sqrt(3)/2 is taken as that value, so that the usual frame
+rotations stay exact; :attr:`UrdfChain.snapped` lists each such number.
+Within 1e-12 the result stays what a double-precision reading of the file
+gives.  Gravity is (0, 0, -9.81) m/s^2 in the base frame unless given.
+
+``floating`` and ``planar`` joints, links with two parents and closed loops of
+joints are errors naming the joint.  Every traversal of the tree is iterative
+and linear in its size, so a chain of thousands of fixed joints loads; at most
+``MAX_ELEMENTS`` links and as many joints are read.
 
 Names of links and joints may be any text: they are only quoted (escaped) in
 messages and never reach a file name.  The model id is the robot name if that
@@ -28,7 +49,9 @@ is an identifier, else one made from it by :func:`derive.models.bounds.identifie
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -43,14 +66,40 @@ from derive.models.bounds import MAX_DOF, MAX_FILE_BYTES, identifier_from, posit
 from derive.models.forms import home_frames
 from derive.models.model import BaseForm, Joint, Link, LocalForm, Matrix, Model, ModelError
 
-__all__ = ["load_urdf", "UrdfChain"]
+__all__ = ["load_urdf", "UrdfChain", "snapped", "SNAP"]
 
 MOVING = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
 UNSUPPORTED = {"floating", "planar"}
 GRAVITY = (0, 0, sp.Rational(-981, 100))
-SNAP = 1e-12
+SNAP = 1e-12  # absolute: how close a number must be to k pi / n or +-sqrt(2)/2, +-sqrt(3)/2 to be taken as it
+SNAP_DENOMINATORS = range(1, 13)
+SNAP_ROOTS = (sp.sqrt(2) / 2, sp.sqrt(3) / 2)
 IDENTITY = sp.ImmutableMatrix([1, 0, 0, 0])  # the quaternion of no rotation
 MAX_ELEMENTS = 10_000  # links, and joints: far beyond any robot, and each costs a little SymPy
+
+
+def snapped(value: sp.Rational) -> sp.Expr:
+    """The one snapping rule: ``value`` if no exact value lies within ``SNAP`` of it, else that
+    value: k pi / n for the smallest n <= 12 (0 for a number within SNAP of 0), or +-sqrt(2)/2, +-sqrt(3)/2."""
+    if value == 0:
+        return value
+    x = float(value)
+    for n in SNAP_DENOMINATORS:
+        k = round(x * n / math.pi)
+        if abs(x - k * math.pi / n) <= SNAP:
+            return sp.Rational(k, n) * sp.pi
+    for root in SNAP_ROOTS:
+        for sign in (1, -1):
+            if abs(x - sign * float(root)) <= SNAP:
+                return sign * root
+    return value
+
+
+@dataclass(frozen=True)
+class _Mimic:
+    leader: str
+    multiplier: sp.Expr
+    offset: sp.Expr
 
 
 @dataclass(frozen=True)
@@ -62,28 +111,56 @@ class _Joint:
     xyz: tuple  # origin of the child frame in the parent link frame
     rpy: tuple  # its orientation, Rz(yaw) Ry(pitch) Rx(roll)
     axis: sp.Matrix
-    mimic: bool
+    mimic: _Mimic | None = None
+    limits: tuple | None = None  # (lower, upper) of a revolute or prismatic joint
+    damping: sp.Expr = sp.Integer(0)  # <dynamics damping=>: viscous friction, N m s/rad or N s/m
+    friction: sp.Expr = sp.Integer(0)  # <dynamics friction=>: Coulomb friction, N m or N
+    value: sp.Expr | None = None  # locked at this value: rigid, origin * motion(value)
+
+    @property
+    def moving(self) -> bool:
+        return self.type != "fixed"
+
+    @property
+    def rigid(self) -> bool:
+        """Fixed, or locked."""
+        return self.type == "fixed" or self.value is not None
+
+    @property
+    def turns(self) -> bool:
+        """Whether its rigid transform rotates."""
+        return any(self.rpy) or (self.value is not None and self.value != 0 and MOVING[self.type] == "revolute")
 
     # Built only for the joints that are used (a file may hold thousands), once each.
     @cached_property
     def origin(self) -> sp.Matrix:
-        """The child frame in the parent link frame, 4x4."""
+        """The child frame in the parent link frame, 4x4 (for a locked joint: at its value)."""
         x, y, z = self.xyz
         if not any(self.rpy):  # most fixed joints: built directly, item by item assignment is slow
-            return sp.Matrix([[1, 0, 0, x], [0, 1, 0, y], [0, 0, 1, z], [0, 0, 0, 1]])
-        return g.homogeneous(g.rpy_matrix(*self.rpy), self.xyz)
+            T = sp.Matrix([[1, 0, 0, x], [0, 1, 0, y], [0, 0, 1, z], [0, 0, 0, 1]])
+        else:
+            T = g.homogeneous(g.rpy_matrix(*self.rpy), self.xyz)
+        if self.value is None or self.value == 0:
+            return T
+        if MOVING[self.type] == "revolute":
+            return T * g.homogeneous(g.rot(self.axis, self.value), (0, 0, 0))
+        return T * g.homogeneous(sp.eye(3), self.axis * self.value)
 
     @cached_property
     def quaternion(self) -> sp.Matrix:
-        """Unit quaternion of the origin's rotation: the product of the three elementary ones.
+        """Unit quaternion of the origin's rotation: the product of the three elementary ones
+        (and of the locked joint's turn).
 
         Composed rather than recovered from the matrix: recovering it from a product of
         many exact rotations (fixed joints folded together) costs minutes in SymPy."""
         roll, pitch, yaw = self.rpy
-        if not any(self.rpy):
-            return IDENTITY
-        return quat.qmul(quat.qmul(quat.from_axis_angle((0, 0, 1), yaw), quat.from_axis_angle((0, 1, 0), pitch)),
-                         quat.from_axis_angle((1, 0, 0), roll))
+        q = IDENTITY if not any(self.rpy) else \
+            quat.qmul(quat.qmul(quat.from_axis_angle((0, 0, 1), yaw), quat.from_axis_angle((0, 1, 0), pitch)),
+                      quat.from_axis_angle((1, 0, 0), roll))
+        if self.turns and self.value is not None and MOVING[self.type] == "revolute":
+            turn = quat.from_axis_angle(list(self.axis), self.value)
+            q = turn if q is IDENTITY else quat.qmul(q, turn)
+        return q
 
 
 @dataclass(frozen=True)
@@ -102,6 +179,13 @@ class UrdfChain:
     links: dict[str, tuple[int, sp.Matrix]]
     # the text the model id was made from: <robot name>, else the file name without .urdf
     robot_name: str = ""
+    # joints held rigid, (name, value), in file order: asked for, off the chain, or following a locked leader
+    locked: tuple[tuple[str, sp.Expr], ...] = ()
+    # numbers taken as exact values by the snapping rule: (where, text in the file, value)
+    snapped: tuple[tuple[str, str, sp.Expr], ...] = ()
+    tip: str = ""  # the tip link (given, or the default)
+    # per moving joint of the chain, (viscous, Coulomb) friction of its <dynamics>
+    dynamics: tuple[tuple[sp.Expr, sp.Expr], ...] = ()
 
     @property
     def id_was_derived(self) -> bool:
@@ -112,6 +196,7 @@ class UrdfChain:
 class _Reader:
     def __init__(self, path: str):
         self.path = path
+        self.snapped: list[tuple[str, str, sp.Expr]] = []
 
     def fail(self, where: str, message: str):
         raise ModelError(self.path, where, message)
@@ -122,24 +207,26 @@ class _Reader:
         except ExpressionError as exc:
             self.fail(where, str(exc))
 
-    def numbers(self, text: str | None, where: str, n: int = 3, default: str = "0 0 0") -> list[sp.Expr]:
+    def numbers(self, text: str | None, where: str, n: int = 3, default: str = "0 0 0",
+                snap: bool = False) -> list[sp.Expr]:
         parts = (default if text is None else text).split(maxsplit=n)  # a megabyte of numbers is not split
         if len(parts) != n:
             self.fail(where, f"expected {n} numbers, got {shown(text)}")
-        return [self.number(p, f"{where}[{k}]") for k, p in enumerate(parts)]
-
-    def angle(self, value: sp.Expr) -> sp.Expr:
-        if value == 0:
-            return value
-        k = round(float(value) / (math.pi / 2))
-        return k * sp.pi / 2 if abs(float(value) - k * math.pi / 2) < SNAP else value
+        out = [self.number(p, f"{where}[{k}]") for k, p in enumerate(parts)]
+        if snap:
+            for k, (p, value) in enumerate(zip(parts, out)):
+                exact = snapped(value)
+                if exact is not value:
+                    self.snapped.append((f"{where}[{k}]", one_line(p, 40), exact))
+                    out[k] = exact
+        return out
 
     def pose(self, element, where: str) -> tuple[tuple, tuple]:
         """xyz and rpy of an <origin> element (zeros if there is none)."""
         if element is None:
             return (0, 0, 0), (0, 0, 0)
-        xyz = self.numbers(element.get("xyz"), f"{where}.origin.xyz")
-        rpy = [self.angle(a) for a in self.numbers(element.get("rpy"), f"{where}.origin.rpy")]
+        xyz = self.numbers(element.get("xyz"), f"{where}.origin.xyz", snap=True)
+        rpy = self.numbers(element.get("rpy"), f"{where}.origin.rpy", snap=True)
         return tuple(xyz), tuple(rpy)
 
     def origin(self, element, where: str) -> sp.Matrix:
@@ -179,6 +266,9 @@ class _Reader:
             links[name] = element
         return links
 
+    def attribute(self, element, key: str, where: str, default: str) -> sp.Expr:
+        return self.number(element.get(key, default) if element is not None else default, f"{where}.{key}")
+
     def joint(self, element) -> _Joint | None:
         name = element.get("name")
         if not name:
@@ -194,15 +284,36 @@ class _Reader:
         if parent is None or child is None or not parent.get("link") or not child.get("link"):
             self.fail(where, "needs <parent link=...> and <child link=...>")
         axis = self.numbers(element.find("axis").get("xyz") if element.find("axis") is not None
-                            else None, f"{where}.axis.xyz", default="1 0 0")
+                            else None, f"{where}.axis.xyz", default="1 0 0", snap=True)
+        extra = {}
         if jtype != "fixed":  # a fixed joint's axis is checked as numbers only, and not used
             axis = sp.Matrix(axis)
             n2 = sum(x**2 for x in axis)
             if n2 == 0:
                 self.fail(f"{where}.axis.xyz", "zero-length axis")
             axis = axis / sp.sqrt(n2)
+            mimic = element.find("mimic")
+            if mimic is not None:
+                if not mimic.get("joint"):
+                    self.fail(f"{where}.mimic", "needs joint=...")
+                extra["mimic"] = _Mimic(mimic.get("joint"), self.attribute(mimic, "multiplier", f"{where}.mimic", "1"),
+                                        self.attribute(mimic, "offset", f"{where}.mimic", "0"))
+            limit = element.find("limit")
+            if jtype != "continuous" and limit is not None and ("lower" in limit.keys() or "upper" in limit.keys()):
+                lower = self.attribute(limit, "lower", f"{where}.limit", "0")
+                upper = self.attribute(limit, "upper", f"{where}.limit", "0")
+                if lower > upper:
+                    self.fail(f"{where}.limit", f"lower {shown(lower)} is above upper {shown(upper)}")
+                extra["limits"] = (lower, upper)
+            dynamics = element.find("dynamics")
+            if dynamics is not None:
+                for key, attr in (("damping", "damping"), ("friction", "friction")):
+                    value = self.attribute(dynamics, attr, f"{where}.dynamics", "0")
+                    if value < 0:
+                        self.fail(f"{where}.dynamics.{attr}", f"negative {attr} {shown(value)}")
+                    extra[key] = value
         return _Joint(name, jtype, parent.get("link"), child.get("link"), *self.pose(element.find("origin"), where),
-                      axis, element.find("mimic") is not None)
+                      axis, **extra)
 
     def inertial(self, element, where: str) -> _Inertial | None:
         inertial = element.find("inertial")
@@ -242,12 +353,14 @@ def _merge(name: str, parts: list[tuple[sp.Matrix, _Inertial]]) -> Link:
 
 
 def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
-              model_id: str | None = None) -> UrdfChain:
-    """The serial chain from ``base`` (default: the root link) to ``tip`` (default: the only leaf).
+              model_id: str | None = None, lock: Mapping[str, sp.Expr] | None = None) -> UrdfChain:
+    """The serial chain from ``base`` (default: the root link) to ``tip`` (default: see the module docstring).
 
-    ``model_id`` (an identifier, checked by the caller) replaces the id made from
-    the robot name; :attr:`UrdfChain.id_was_derived` says whether that name had to
-    be changed to become an id.
+    ``lock``: joint name -> value (rad or m, exact) of joints to hold rigid, on
+    the chain or off it; the other moving joints off the chain are locked at 0,
+    or at the limit closest to 0.  ``model_id`` (an identifier, checked by the
+    caller) replaces the id made from the robot name;
+    :attr:`UrdfChain.id_was_derived` says whether that name had to be changed to become an id.
     """
     path = Path(path)
     r = _Reader(str(path))
@@ -263,12 +376,7 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
         if name is not None and name not in links:
             r.fail(what, f"no link named {quoted(name)}; links: {listing(links)}")
     if tip is None:
-        leaves = _moving_leaves(base, children, by_child)
-        if not leaves:
-            r.fail("", f"no moving joint below the base link {quoted(base)}")
-        if len(leaves) != 1:
-            r.fail("tip", f"the tree branches; choose the tip link among: {listing(leaves, 20)}")
-        tip = leaves[0]
+        tip = _default_tip(r, base, children)
     chain = []  # joints from base to tip; ends at a root since the tree has no loops
     link = tip
     while link != base:
@@ -278,28 +386,31 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
         link = by_child[link].parent
     chain.reverse()
     on_chain = {j.name for j in chain}
-    for j in chain:
-        if j.mimic:
-            r.fail(f"joint {quoted(j.name, 40)}.mimic", "mimic joints are not supported")
-    moving = [j for j in chain if j.type != "fixed"]
+    below = _subtree(base, children)
+    values = _positions(r, {j.name: j for j in joints}, on_chain, below, dict(lock or {}))
+    rigid = {name: dataclasses.replace(j, value=values[name]) if name in values else j
+             for name, j in ((j.name, j) for j in joints)}
+    chain = [rigid[j.name] for j in chain]
+    moving = [j for j in chain if not j.rigid]
     if not moving:
-        r.fail("tip", f"no moving joint between {quoted(base)} and {quoted(tip)}")
+        r.fail("tip", f"no free moving joint between {quoted(base)} and {quoted(tip)}")
     if len(moving) > MAX_DOF:
         r.fail("", f"{len(moving)} moving joints, over the limit of {MAX_DOF}")
+    children = {k: [rigid[j.name] for j in v] for k, v in children.items()}
 
     # every link carried by each moving joint's frame, with its pose there
     carried: dict[str, tuple[int, sp.Matrix]] = {base: (0, sp.eye(4))}
-    _carry_fixed(r, base, 0, sp.eye(4), children, on_chain, carried)
+    _carry_rigid(base, 0, sp.eye(4), children, on_chain, carried)
     frame, pose, turn = 0, sp.eye(4), IDENTITY  # turn: the quaternion of pose
     homes = []
     for j in chain:
-        if j.type == "fixed":
+        if j.rigid:
             pose, turn = _then(pose, turn, j)
         else:
             homes.append(_then(pose, turn, j))
             frame, pose, turn = frame + 1, sp.eye(4), IDENTITY
         carried[j.child] = (frame, pose)
-        _carry_fixed(r, j.child, frame, pose, children, on_chain, carried)
+        _carry_rigid(j.child, frame, pose, children, on_chain, carried)
     joint_objs = []
     for k, (j, (home, turn)) in enumerate(zip(moving, homes), start=1):
         parts = [(p, r.inertial(links[name], f"link {quoted(name, 40)}"))
@@ -323,7 +434,111 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
     model = Model(id=model_id or identifier_from(robot_name), title=one_line(robot_name, 300),
                   source=one_line(f"URDF {path.name}, {base} -> {tip}", 300), path=str(path), joints=tuple(model_joints),
                   parameters=(), values=(), gravity=Matrix(GRAVITY), tool=Matrix(tool))
-    return UrdfChain(model, dict(carried), robot_name)
+    locked = tuple((j.name, values[j.name]) for j in joints if j.name in values and j.child in below)
+    return UrdfChain(model, dict(carried), robot_name, locked, tuple(r.snapped), tip,
+                     tuple((j.damping, j.friction) for j in moving))
+
+
+def _positions(r: _Reader, joints: dict[str, _Joint], on_chain: set[str], below: set[str],
+               asked: dict) -> dict[str, sp.Expr]:
+    """The value of every locked joint: asked for, off the chain (0, or the limit closest to 0), or
+    a mimic joint whose leader is locked (multiplier * value + offset).  Refuses asked joints
+    that are not moving joints, values out of the limits, mimic cycles, and mimic joints that would
+    follow a free joint of the chain."""
+    for name, value in asked.items():
+        where = f"--lock {quoted(name, 40)}"
+        j = joints.get(name)
+        if j is None or not j.moving:
+            r.fail(where, "no moving joint of that name" + (" (it is fixed)" if j is not None else "") +
+                   f"; moving joints: {listing([k for k, v in joints.items() if v.moving])}")
+        if j.mimic is not None:
+            r.fail(where, f"the joint follows {quoted(j.mimic.leader, 40)} (mimic); lock that joint instead")
+        if j.limits is not None and not j.limits[0] <= value <= j.limits[1]:
+            r.fail(where, f"{shown(value)} is outside the joint's limits [{shown(j.limits[0])}, {shown(j.limits[1])}]")
+    values: dict[str, sp.Expr] = {}
+    for name, j in joints.items():
+        if not j.moving or j.mimic is not None:
+            continue
+        if name in asked:
+            values[name] = sp.sympify(asked[name])
+        elif name not in on_chain:
+            lower, upper = j.limits or (0, 0)
+            values[name] = sp.Integer(0) if j.limits is None or lower <= 0 <= upper else \
+                (lower if lower > 0 else upper)
+    for name, j in joints.items():
+        if j.mimic is None:
+            continue
+        # the leaders of a mimic joint, followed to the first joint that is no mimic joint
+        seen, k, multiplier, offset = [name], j, sp.Integer(1), sp.Integer(0)
+        while k.mimic is not None:
+            where = f"joint {quoted(k.name, 40)}.mimic"
+            leader = joints.get(k.mimic.leader)
+            if leader is None or not leader.moving:
+                r.fail(where, f"joint={quoted(k.mimic.leader, 40)} is no moving joint of the file")
+            multiplier, offset = multiplier * k.mimic.multiplier, multiplier * k.mimic.offset + offset
+            if leader.name in seen:
+                r.fail(where, f"the mimic joints {listing(seen[seen.index(leader.name):], quote=True)} follow each "
+                       "other in a cycle")
+            seen.append(leader.name)
+            k = leader
+        if k.name in values:
+            values[name] = multiplier * values[k.name] + offset
+        elif j.child not in below:
+            continue  # above the base: part of what the chain stands on, never moving with it
+        elif name in on_chain:
+            r.fail(f"joint {quoted(name, 40)}.mimic", f"follows the free joint {quoted(k.name, 40)} of the chain: "
+                   "mimic joints that move with the chain are not supported; lock one of them with --lock")
+        else:
+            r.fail(f"joint {quoted(name, 40)}.mimic", f"off the chain, it follows the free joint "
+                   f"{quoted(k.name, 40)} of the chain, so its branch would move with the chain: serial chains "
+                   "only; lock that joint with --lock, or choose another tip")
+    return values
+
+
+def _subtree(link: str, children: dict[str, list[_Joint]]) -> set[str]:
+    """The links below ``link``, and it."""
+    out, stack = set(), [link]
+    while stack:
+        name = stack.pop()
+        out.add(name)
+        stack.extend(j.child for j in children.get(name, []))
+    return out
+
+
+def _default_tip(r: _Reader, base: str, children: dict[str, list[_Joint]]) -> str:
+    """The leaf that fixed joints lead to from the last moving link (see the module docstring)."""
+    order, stack = [], [base]  # the subtree, parents before children
+    while stack:
+        link = stack.pop()
+        order.append(link)
+        stack.extend(j.child for j in children.get(link, []))
+    moving_below: dict[str, bool] = {}
+    for link in reversed(order):  # children before parents
+        moving_below[link] = any(j.moving or moving_below[j.child] for j in children.get(link, []))
+    link, last = base, None
+    while True:
+        branches = [j for j in children.get(link, []) if j.moving or moving_below[j.child]]
+        if len(branches) != 1:
+            break
+        if branches[0].moving:
+            last = branches[0].child
+        link = branches[0].child
+    leaves = sorted(name for name in order if not children.get(name))
+    if last is None:
+        what = f"no moving joint below the base link {quoted(base)}" if not moving_below[base] else \
+            f"the tree branches at {quoted(link)} before any moving joint"
+        r.fail("tip", f"{what}; choose the tip link (--tip) among the leaves: {listing(leaves, 20)}")
+    tips, stack = [], [last]
+    while stack:
+        name = stack.pop()
+        fixed = [j for j in children.get(name, []) if not j.moving]
+        if not fixed:
+            tips.append(name)
+        stack.extend(j.child for j in fixed)
+    if len(tips) != 1:
+        r.fail("tip", f"fixed joints below the last moving link {quoted(last)} lead to several links; choose the "
+                      f"tip link (--tip) among: {listing(sorted(tips), 20)}")
+    return tips[0]
 
 
 def _then(pose: sp.Matrix, turn: sp.Matrix | None, joint: _Joint) -> tuple[sp.Matrix, sp.Matrix | None]:
@@ -337,7 +552,7 @@ def _then(pose: sp.Matrix, turn: sp.Matrix | None, joint: _Joint) -> tuple[sp.Ma
     translation to 30 significant digits: far below double precision, and the next
     fold starts from rationals again.
     """
-    if any(joint.rpy) and _irrational(joint.origin) and _irrational(pose):
+    if joint.turns and _irrational(joint.origin) and _irrational(pose):
         # the exact product is never built: multiplied in 40-digit floats, then rounded
         out, rounded = _rounded(pose.evalf(40) * joint.origin.evalf(40))
         return out, None if turn is None else rounded
@@ -426,30 +641,14 @@ def _tree(r: _Reader, links: dict, joints: list[_Joint]) -> tuple[dict[str, _Joi
     return by_child, children
 
 
-def _moving_leaves(base: str, children: dict[str, list[_Joint]], by_child: dict[str, _Joint]) -> list[str]:
-    """Links below ``base`` at the end of a moving joint with no moving joint below them."""
-    order, stack = [], [base]  # the subtree, parents before children
-    while stack:
-        link = stack.pop()
-        order.append(link)
-        stack.extend(j.child for j in children.get(link, []))
-    moving_below: dict[str, bool] = {}
-    for link in reversed(order):  # children before parents
-        moving_below[link] = any(j.type != "fixed" or moving_below[j.child] for j in children.get(link, []))
-    return sorted(link for link in order[1:] if not moving_below[link] and by_child[link].type != "fixed")
-
-
-def _carry_fixed(r: _Reader, link: str, frame: int, pose: sp.Matrix, children, on_chain, carried):
-    """Links hanging off the chain at ``link`` through fixed joints ride on its frame (depth first,
-    in the order of the file)."""
+def _carry_rigid(link: str, frame: int, pose: sp.Matrix, children, on_chain, carried):
+    """Links hanging off the chain at ``link`` through fixed and locked joints ride on its frame
+    (depth first, in the order of the file)."""
     stack = [(j, pose) for j in reversed(children.get(link, []))]
     while stack:
         j, parent_pose = stack.pop()
         if j.name in on_chain:
             continue
-        if j.type != "fixed":
-            r.fail(f"joint {quoted(j.name, 40)}", "moves but is not on the chain to the tip; serial chains only "
-                   "(choose another tip, or remove the branch)")
         child_pose, _ = _then(parent_pose, None, j)
         carried[j.child] = (frame, child_pose)
         stack.extend((k, child_pose) for k in reversed(children.get(j.child, [])))

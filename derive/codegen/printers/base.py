@@ -16,7 +16,7 @@ import sympy as sp
 
 # Functions every target computes with its own library call (C math.h, Octave, casadi).
 FUNCTIONS = (sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.atan2, sp.exp, sp.log,
-             sp.sinh, sp.cosh, sp.tanh, sp.Abs)
+             sp.sinh, sp.cosh, sp.tanh, sp.Abs, sp.sign)  # sign(0) = 0 in every target
 
 
 class UnprintableError(ValueError):

@@ -5,6 +5,7 @@
 - integer powers print as products (``x*x``, ``1.0/(x*x)``), never ``pow``;
 - exact rationals and constants print as double literals that round-trip
   (``9.81``, ``0.5``, ``3.141592653589793``; ``M_PI`` is not C99);
+- ``sign(x)`` prints as ``((double)(x > 0.0) - (double)(x < 0.0))``: 0 at 0, as in Octave and CasADi;
 - anything C cannot compute (``zoo``, ``nan``, ``I``, ``f(x)``, ...) raises
   :class:`~derive.codegen.printers.base.UnprintableError`.
 """
@@ -34,6 +35,11 @@ class CPrinter(NamedPrinter, C99CodePrinter):
 
     def _print_Float(self, expr):
         return _double(double_value(expr))
+
+    def _print_sign(self, expr):
+        """sign(x) as a double, 0 at 0 (Coulomb friction at rest), as Octave's and CasADi's sign."""
+        x = self._print(expr.args[0])
+        return f"((double)(({x}) > 0.0) - (double)(({x}) < 0.0))"
 
     def _print_Pow(self, expr):
         base, exp = expr.base, expr.exp

@@ -15,7 +15,7 @@ from derive.codegen.printers.base import NamedPrinter, double_value
 
 _CASADI_FUNCTIONS = {name: f"casadi.{name}" for name in
                      ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "exp", "log",
-                      "sinh", "cosh", "tanh", "fabs")}
+                      "sinh", "cosh", "tanh", "fabs", "sign")}
 
 
 class CasadiPrinter(NamedPrinter, PythonCodePrinter):
@@ -28,6 +28,9 @@ class CasadiPrinter(NamedPrinter, PythonCodePrinter):
         super().__init__({"fully_qualified_modules": True})
         self.symbol_map = dict(symbol_map or {})
         self.known_functions = {k: v for k, v in self._kf.items()}
+
+    def _print_sign(self, expr):
+        return f"casadi.sign({self._print(expr.args[0])})"  # 0 at 0, as in C and Octave
 
     def _print_Float(self, expr):
         return repr(double_value(expr))
