@@ -25,13 +25,14 @@ from derive.kinematics.derivatives import jacobian_dot
 from derive.kinematics.forward import Ke, Kl, Kq, dh_fk, fk, frames, jacobian, poe_space
 from derive.kinematics.ik import planar_ik, planar_ik_motion
 from derive.models.loader import available_models, load, load_model, load_model_text
-from derive.models.model import Joint, Link, Model, ModelError, Motor, numeric
+from derive.models.model import Friction, Joint, Link, Model, ModelError, Motor, numeric
+from derive.models.selection import Payload, Selected, Selection, SelectionError, select
 from derive.models.urdf import load_urdf
 
 __all__ = [
     # models
     "Model", "Joint", "Link", "Motor", "ModelError", "load", "load_model", "load_model_text", "load_urdf",
-    "available_models", "numeric",
+    "available_models", "numeric", "Friction", "Selection", "Selected", "SelectionError", "Payload", "select",
     # kinematics
     "Ke", "Kl", "Kq", "fk", "frames", "dh_fk", "poe_space", "jacobian", "jacobian_dot", "planar_ik",
     "planar_ik_motion",

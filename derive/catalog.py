@@ -234,7 +234,7 @@ _gravity = _recorded("g", dyn.gravity_vector, ("q",) + GRAVITY + INERTIA, "g",
 _dtau_dq = _recorded("dtau_dq", dtau_dq, STATE + GRAVITY + INERTIA, "dtau_dq",
                      "Partial derivatives of the inverse dynamics, dtau_dq(i, j) = d tau_i / d q_j at (q, qd, qdd), "
                      "in closed form (the Newton-Euler recursion differentiated step by step).")
-_dtau_dqd = _recorded("dtau_dqd", dtau_dqd, STATE + INERTIA, "dtau_dqd",
+_dtau_dqd = _recorded("dtau_dqd", dtau_dqd, STATE + GRAVITY + INERTIA, "dtau_dqd",
                       "Partial derivatives of the inverse dynamics, dtau_dqd(i, j) = d tau_i / d qd_j at (q, qd, qdd), "
                       "in closed form (the Newton-Euler recursion differentiated step by step; d tau / d qdd is M).",
                       True)
@@ -322,7 +322,7 @@ QUANTITIES: tuple[Quantity, ...] = (
              ("q", "qd", "qdd", "g0", "p"), (("Yb", "n x b"),), _base_regressor, offered=True),
     Quantity("dtau_dq", "dynamics", "partial derivatives d tau / d q", ("q", "qd", "qdd", "g0", "payload", "p"),
              (("dtau_dq", "n x n"),), _dtau_dq, offered=True, value=dtau_dq),
-    Quantity("dtau_dqd", "dynamics", "partial derivatives d tau / d qd", ("q", "qd", "qdd", "payload", "p"),
+    Quantity("dtau_dqd", "dynamics", "partial derivatives d tau / d qd", ("q", "qd", "qdd", "g0", "payload", "p"),
              (("dtau_dqd", "n x n"),), _dtau_dqd, offered=True, value=dtau_dqd),
 )
 REGISTRY: dict[str, Quantity] = {q.name: q for q in QUANTITIES}

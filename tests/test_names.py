@@ -11,7 +11,6 @@ plain one ``a1``, ``q1``, ... .  Both go through ``python -m derive emit``.
 from __future__ import annotations
 
 import ctypes
-import importlib.util
 import json
 import os
 import re
@@ -33,6 +32,7 @@ from derive.codegen.printers.base import UnprintableError
 from derive.codegen.printers.c import CPrinter
 from derive.codegen.printers.casadi import CasadiPrinter
 from derive.codegen.printers.octave import OctavePrinter
+from reference.emitted import c_library, call_c, casadi_function, octave_script, relative, run_octave
 
 ROOT = Path(__file__).resolve().parents[1]
 STRICT_C = ["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-Wshadow"]
@@ -118,11 +118,6 @@ def _points(entry, rng):
              for i in entry["inputs"]] for _ in range(POINTS)]
 
 
-def _relative(a, b) -> float:
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
-
-
 def test_every_hostile_name_is_an_input_and_the_manifest_maps_it(twins):
     _, entries = twins["hostile"]
     tau = entries["tau"]
@@ -155,87 +150,43 @@ def test_every_hostile_name_is_an_input_and_the_manifest_maps_it(twins):
     assert "const double t0 = p[" in source and re.search(r"const double tt0 = ", source)  # t0 and t_0 taken
 
 
-def _c_library(folder: Path, entries, compiler: list[str], build: Path) -> ctypes.CDLL:
-    objects = []
-    for e in entries.values():
-        obj = build / (Path(e["c"]["source"]).stem + ".o")
-        run = subprocess.run([*compiler, "-O1", "-fPIC", "-c", str(folder / e["c"]["source"]), "-o", str(obj)],
-                             capture_output=True, text=True)
-        assert run.returncode == 0, run.stderr
-        objects.append(str(obj))
-    lib = build / "lib.so"
-    subprocess.run(["gcc", "-shared", "-o", str(lib), *objects, "-lm"], check=True, capture_output=True)
-    return ctypes.CDLL(str(lib))
-
-
-def _call_c(lib, entry, point):
-    f = getattr(lib, entry["c"]["symbol"])
-    f.restype = ctypes.c_int
-    ins = [np.ascontiguousarray(x, dtype=np.float64) for x in point]
-    outs = [np.zeros(o["shape"][0] * o["shape"][1]) for o in entry["outputs"]]
-    code = f(*[a.ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for a in ins + outs])
-    return code, outs
-
-
 def test_c_and_cxx_equal_the_plain_twin(twins, tmp_path):
     (hfolder, hostile), (pfolder, plain) = twins["hostile"], twins["plain"]
     libs = {}
     for label, folder, entries, compiler in (("c", hfolder, hostile, STRICT_C), ("c++", hfolder, hostile, STRICT_CXX),
                                              ("plain", pfolder, plain, STRICT_C)):
         (tmp_path / label).mkdir()
-        libs[label] = _c_library(folder, entries, compiler, tmp_path / label)
+        libs[label] = c_library(folder, entries, compiler, tmp_path / label)
     rng = np.random.default_rng(16)
     for quantity, e in hostile.items():
         for point in _points(e, rng):
-            want_code, want = _call_c(libs["plain"], plain[quantity], point)
+            want_code, want = call_c(libs["plain"], plain[quantity], point)
             assert want_code == 0 and all(np.all(np.isfinite(w)) for w in want), quantity
             for label in ("c", "c++"):
-                code, got = _call_c(libs[label], e, point)
+                code, got = call_c(libs[label], e, point)
                 assert code == want_code, (label, quantity)
                 for g_, w in zip(got, want):
-                    assert _relative(g_, w) <= 1e-12, (label, quantity)
+                    assert relative(g_, w) <= 1e-12, (label, quantity)
 
 
 def test_octave_equals_the_plain_twin(twins, tmp_path):
     rng = np.random.default_rng(17)
-    script, expected = ["format long;"], {}
-    for twin in ("hostile", "plain"):
-        folder, entries = twins[twin]
-        script.append(f"addpath('{(folder / next(iter(entries.values()))['matlab']['file']).parent}');")
+    script, expected = [], {}
     for quantity, e in twins["hostile"][1].items():
         points = _points(e, rng)
-        inputs = tmp_path / f"{quantity}.in"
-        np.savetxt(inputs, np.array([np.concatenate(p) for p in points]), fmt="%.17g")
-        sizes = np.cumsum([0] + [len(i["symbols"]) for i in e["inputs"]])
-        args = ", ".join(f"X(k, {sizes[j] + 1}:{sizes[j + 1]})'" for j in range(len(e["inputs"])))
-        outs = [o["name"] for o in e["outputs"]]
         for twin in ("hostile", "plain"):
-            f = twins[twin][1][quantity]["matlab"]["function"]
-            script += [f"X = load('{inputs}');", f"fid = fopen('{tmp_path / f'{twin}_{quantity}.out'}', 'w');",
-                       "for k = 1:rows(X)", f"  [{', '.join(outs)}] = {f}({args});",
-                       *[f"  fprintf(fid, '%.17g ', {o}');" for o in outs], "  fprintf(fid, '\\n');", "end",
-                       "fclose(fid);"]
+            folder, entries = twins[twin]
+            script += octave_script(folder, entries[quantity], points, tmp_path / f"{quantity}.in",
+                                    tmp_path / f"{twin}_{quantity}.out")
         expected[quantity] = len(points)
-    driver = tmp_path / "driver.m"
-    driver.write_text("\n".join(script) + "\n")
-    run = subprocess.run(["octave-cli", "--no-gui", "--quiet", str(driver)], capture_output=True, text=True,
-                         timeout=600)
-    assert run.returncode == 0, run.stdout + run.stderr
+    run_octave(script, tmp_path / "driver.m")
     for quantity, n in expected.items():
         got = np.loadtxt(tmp_path / f"hostile_{quantity}.out", ndmin=2)
         want = np.loadtxt(tmp_path / f"plain_{quantity}.out", ndmin=2)
         assert got.shape == want.shape and got.shape[0] == n, quantity
         assert np.all(np.isfinite(want)), quantity
         for g_, w in zip(got, want):
-            assert _relative(g_, w) <= 1e-12, quantity
-
-
-def _casadi_function(folder: Path, entry):
-    path = folder / entry["casadi"]["module"]
-    spec = importlib.util.spec_from_file_location(f"{path.parent.parent.name}_{path.stem}", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return getattr(module, entry["casadi"]["attribute"])
+            assert relative(g_, w) <= 1e-12, quantity
 
 
 def test_casadi_equals_the_plain_twin(twins):
@@ -243,8 +194,8 @@ def test_casadi_equals_the_plain_twin(twins):
 
     rng = np.random.default_rng(18)
     for quantity, e in twins["hostile"][1].items():
-        F = _casadi_function(twins["hostile"][0], e)
-        G = _casadi_function(twins["plain"][0], twins["plain"][1][quantity])
+        F = casadi_function(twins["hostile"][0], e)
+        G = casadi_function(twins["plain"][0], twins["plain"][1][quantity])
         assert [F.name_in(k) for k in range(F.n_in())] == [i["name"] for i in e["inputs"]]
         for point in _points(e, rng):
             got, want = F(*point), G(*point)
@@ -252,7 +203,7 @@ def test_casadi_equals_the_plain_twin(twins):
             for g_, w in zip(got, want):
                 w = np.asarray(casadi.DM(w).full())
                 assert np.all(np.isfinite(w)), quantity
-                assert _relative(np.asarray(casadi.DM(g_).full()), w) <= 1e-12, quantity
+                assert relative(np.asarray(casadi.DM(g_).full()), w) <= 1e-12, quantity
 
 
 # -- names the model loader refuses, through the Python interface -----------------------------
@@ -277,9 +228,9 @@ def test_python_keywords_and_math_functions_as_symbols_compile_and_compute(tmp_p
     assert list(code_names) == names and code_names["sin"] == "sin_" and code_names["lambda"] == "lambda_"
     rng = np.random.default_rng(3)
     x = rng.uniform(-1, 1, len(names))
-    _, (out,) = _call_c(ctypes.CDLL(str(lib)), entry, [x])
+    _, (out,) = call_c(ctypes.CDLL(str(lib)), entry, [x])
     want = np.array(value.subs(dict(zip(s, x))).evalf(30), dtype=float).ravel()
-    assert _relative(out, want) <= 1e-14
+    assert relative(out, want) <= 1e-14
 
 
 # -- the namer --------------------------------------------------------------------------------
