@@ -64,7 +64,9 @@ def markdown(model: Model, bp: BaseParameters | None = None) -> str:
         "",
         "Standard parameters π, per link j in the joint frame: XXj … ZZj inertia about the joint origin, "
         "MXj MYj MZj the first moment m·c, Mj the mass; IAj, MAj a motor's rotor inertia and mass. "
-        "A base parameter that absorbs others carries Khalil's R (ZZR1).  "
+        + ("FVj, FCj, OFFj the joint's viscous and Coulomb friction and its torque offset. " if model.friction
+           else "")
+        + "A base parameter that absorbs others carries Khalil's R (ZZR1).  "
         + (("Found by exact elimination over "
             + (f"the rational functions of {', '.join(map(str, geometry))}" if geometry else "ℚ")
             + " at random rational states (`derive/dynamics/base_parameters.py`); valid for generic values of the "
