@@ -107,11 +107,16 @@ class Inexact(ValueError):
     """Y has a constant that is not rational (cos 0.3 of a URDF rpy): the numeric route is taken."""
 
 
+def _inputs(model: Model) -> list[sp.Symbol]:
+    """The arguments besides q, q̇, q̈ that Y may depend on (g0 of --gravity symbolic): sampled as the state is."""
+    return [s for _, symbols in model.inputs for s in symbols]
+
+
 def _constants(program: Program, Y: sp.Matrix, model: Model) -> list[sp.Symbol]:
     """The symbols Y depends on besides the state and the program's names (L1, g of the thesis arm)."""
     assignments = program.needed(list(Y))
     free = set().union(*(e.free_symbols for _, e in assignments), *(e.free_symbols for e in Y))
-    state = set(model.q) | set(model.qd) | set(model.qdd)
+    state = set(model.q) | set(model.qd) | set(model.qdd) | set(_inputs(model))
     return sorted(free - {s for s, _ in assignments} - state, key=lambda s: s.name)
 
 
@@ -152,7 +157,7 @@ def _numeric(model, program, Y, pi, seed):
     on every machine: no BLAS kernel or libm whose last bits vary by CPU takes part, and
     the residuals of dependent columns (about 1e-38) are far from the tolerance.
     """
-    state = list(model.q) + list(model.qd) + list(model.qdd)
+    state = list(model.q) + list(model.qd) + list(model.qdd) + _inputs(model)
     other = _constants(program, Y, model)
     if other:
         raise ValueError(f"{model.id}: base parameters need exact constants or numeric values for "
@@ -244,6 +249,8 @@ class _Evaluator:
                 env[joint.q] = K.convert(QQ(rng.randint(-9, 9), rng.randint(1, 9)))
             env[joint.qd] = K.convert(QQ(rng.randint(-9, 9), rng.randint(1, 9)))
             env[joint.qdd] = K.convert(QQ(rng.randint(-9, 9), rng.randint(1, 9)))
+        for s in _inputs(self.model):
+            env[s] = K.convert(QQ(rng.randint(-9, 9), rng.randint(1, 9)))
         return env, trig
 
     def at(self, state) -> list:
