@@ -18,6 +18,7 @@ of the same name is a different object, never silently the same input.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
@@ -35,7 +36,7 @@ from derive.dynamics.regressor import regressor
 from derive.kinematics.derivatives import jacobian_dot
 from derive.kinematics.ik import BRANCHES, planar_ik, planar_ik_motion
 from derive.models.loader import load
-from derive.models.model import Model, inertial_symbols, numeric, symbolic_inertia
+from derive.models.model import Model, coordinates, coupling, inertial_symbols, numeric, symbolic_inertia
 
 Matrix = sp.ImmutableMatrix
 TARGETS = ("c", "octave", "casadi")
@@ -56,7 +57,16 @@ class Workspace:
 
     @cached_property
     def base_parameters(self) -> BaseParameters:
-        return base_parameters(self.model)
+        if not self.model.mimic:
+            return base_parameters(self.model)
+        # mimic joints: the identifiable combinations of the regressor in the independent coordinates
+        work = Program()
+        Y, pi = regressor(self.model, work)
+        _, follow = coupling(self.model)
+        reduced = Program()
+        reduced.assignments.extend((s, e.xreplace(follow)) for s, e in work.assignments)
+        return base_parameters(self.model, derived=(coupled_matrix("rows", self.model, Y), pi, reduced),
+                               method="numeric")
 
     @cached_property
     def chain(self) -> Chain:
@@ -103,6 +113,10 @@ class Quantity:
     targets: tuple[str, ...] = TARGETS
     value: Callable[..., sp.Matrix] | None = None  # the matrix alone, value(model, motors=, program=)
     reported_as: str = ""  # the Functions' quantity in headers and manifest, if not ``name``
+    # how a chain with mimic joints maps its outputs onto the independent coordinates (see ``coupled``):
+    # "same" (the followers' values put in), "columns" (X G), "rows" (Gᵀ X), "both" (Gᵀ X G),
+    # "built" (the build does it), "none" (the quantity is not offered for such chains)
+    coupling: str = "same"
 
     @property
     def reported(self) -> str:
@@ -241,16 +255,18 @@ _dtau_dqd = _recorded("dtau_dqd", dtau_dqd, STATE + GRAVITY + INERTIA, "dtau_dqd
 
 
 def _forward_dynamics(ws: Workspace) -> list[Function]:
-    applied = tuple(sp.Dummy(f"tau{i + 1}", real=True) for i in range(ws.model.dof))
+    q, qd, _ = coordinates(ws.model)  # mimic joints: the independent coordinates (the solve maps them)
+    applied = tuple(sp.Dummy(f"tau{i + 1}", real=True) for i in range(len(q)))
     program = Program()
     value, checks = dyn.forward_dynamics(ws.model, applied, motors=ws.motors, program=program, with_checks=True,
-                                         chain=ws.chain)
+                                         chain=None if ws.model.mimic else ws.chain)
     doc = ("Forward dynamics qdd = M(q)^-1 (tau - C(q, qd) qd - g(q)), by an L D L^T solve. M must be "
            f"positive definite: where pivot j of L D L^T is not above {float(dyn.SINGULAR_PIVOT):g} tr M "
            "(joints whose links carry no mass or inertia, or a singular configuration) there is no result: "
            "C returns j, Octave raises an error, CasADi gives NaN." + friction_note(ws.model))
-    inputs = ws.inputs("q", "qd")
-    inputs = inputs[:2] + (Input("tau", applied),) + ws.inputs(*GRAVITY, *INERTIA)
+    inputs = (Input("q", q), Input("qd", qd), Input("tau", applied)) + ws.inputs(*GRAVITY, *INERTIA)
+    if ws.model.mimic:
+        doc += " Mimic joints: qdd and tau are those of the independent joints (M_c = G^T M G)."
     return [Function(ws.name("qdd"), ws.model.id, "qdd", doc, inputs, (Output("qdd", Matrix(value)),),
                      tuple(program.assignments), checks=checks)]
 
@@ -296,34 +312,37 @@ QUANTITIES: tuple[Quantity, ...] = (
     Quantity("frames", "kinematics", "pose of every joint frame in the base frame, stacked",
              ("q", "p"), (("T", "4n x 4"),), _frames, offered=True),
     Quantity("jacobian", "kinematics", "geometric Jacobian, rows (ω, tool-point velocity), base frame",
-             ("q", "p"), (("J", "6 x n"),), _jacobian, offered=True, default=True),
+             ("q", "p"), (("J", "6 x n"),), _jacobian, offered=True, default=True, coupling="columns"),
     Quantity("jacobian_dot", "kinematics", "time derivative of the geometric Jacobian",
-             ("q", "qd", "p"), (("Jdot", "6 x n"),), _jacobian_dot, offered=True),
+             ("q", "qd", "p"), (("Jdot", "6 x n"),), _jacobian_dot, offered=True, coupling="columns"),
     Quantity("ik", "ik", "planar two-link inverse kinematics, one function per elbow branch (thesis 3.3)",
-             ("x", "p"), (("q", "2 x 1"),), _inverse_kinematics),
+             ("x", "p"), (("q", "2 x 1"),), _inverse_kinematics, coupling="none"),
     Quantity("ik_motion", "ik", "joint position, velocity and acceleration of a tool motion, per branch (thesis 3.3)",
              ("x", "xd", "xdd", "p"), (("q", "2 x 1"), ("qd", "2 x 1"), ("qdd", "2 x 1")), _ik_motion,
-             reported_as="ik"),
+             reported_as="ik", coupling="none"),
     Quantity("tau", "dynamics", "inverse dynamics by recursive Newton-Euler (thesis 2.3.2)",
-             ("q", "qd", "qdd", "g0", "payload", "p"), (("tau", "n x 1"),), _inverse_dynamics, offered=True, default=True, value=dyn.tau),
+             ("q", "qd", "qdd", "g0", "payload", "p"), (("tau", "n x 1"),), _inverse_dynamics, offered=True, default=True, value=dyn.tau,
+             coupling="rows"),
     Quantity("forces", "dynamics", "planar joint forces (f_ix, f_iy) of link i-1 on link i, frame i",
              ("q", "qd", "qdd", "g0", "payload", "p"), (("f", "2n x 1"),), _joint_forces),
     Quantity("M", "dynamics", "joint-space mass matrix", ("q", "payload", "p"), (("M", "n x n"),), _mass_matrix,
-             offered=True, default=True, value=dyn.mass_matrix),
+             offered=True, default=True, value=dyn.mass_matrix, coupling="both"),
     Quantity("C", "dynamics", "Coriolis matrix of the Christoffel symbols (Mdot - 2C skew)",
-             ("q", "qd", "payload", "p"), (("C", "n x n"),), _coriolis, offered=True, default=True, value=dyn.coriolis_matrix),
+             ("q", "qd", "payload", "p"), (("C", "n x n"),), _coriolis, offered=True, default=True, value=dyn.coriolis_matrix,
+             coupling="both"),
     Quantity("g", "dynamics", "gravity torques g(q) = tau(q, 0, 0)", ("q", "g0", "payload", "p"), (("g", "n x 1"),), _gravity,
-             offered=True, default=True, value=dyn.gravity_vector),
+             offered=True, default=True, value=dyn.gravity_vector, coupling="rows"),
     Quantity("qdd", "dynamics", "forward dynamics by an L D L^T solve of M; C returns the failing pivot",
-             ("q", "qd", "tau", "g0", "payload", "p"), (("qdd", "n x 1"),), _forward_dynamics, offered=True, default=True),
+             ("q", "qd", "tau", "g0", "payload", "p"), (("qdd", "n x 1"),), _forward_dynamics, offered=True, default=True,
+             coupling="built"),
     Quantity("regressor", "dynamics", "dynamic regressor: tau = Y pi, pi the standard inertial parameters",
-             ("q", "qd", "qdd", "g0", "p"), (("Y", "n x 10n+2m+f"),), _regressor, offered=True),
+             ("q", "qd", "qdd", "g0", "p"), (("Y", "n x 10n+2m+f"),), _regressor, offered=True, coupling="rows"),
     Quantity("base_regressor", "dynamics", "base regressor: tau = Yb beta, beta the base parameters",
-             ("q", "qd", "qdd", "g0", "p"), (("Yb", "n x b"),), _base_regressor, offered=True),
+             ("q", "qd", "qdd", "g0", "p"), (("Yb", "n x b"),), _base_regressor, offered=True, coupling="rows"),
     Quantity("dtau_dq", "dynamics", "partial derivatives d tau / d q", ("q", "qd", "qdd", "g0", "payload", "p"),
-             (("dtau_dq", "n x n"),), _dtau_dq, offered=True, value=dtau_dq),
+             (("dtau_dq", "n x n"),), _dtau_dq, offered=True, value=dtau_dq, coupling="both"),
     Quantity("dtau_dqd", "dynamics", "partial derivatives d tau / d qd", ("q", "qd", "qdd", "g0", "payload", "p"),
-             (("dtau_dqd", "n x n"),), _dtau_dqd, offered=True, value=dtau_dqd),
+             (("dtau_dqd", "n x n"),), _dtau_dqd, offered=True, value=dtau_dqd, coupling="both"),
 )
 REGISTRY: dict[str, Quantity] = {q.name: q for q in QUANTITIES}
 OFFERED = tuple(q.name for q in QUANTITIES if q.offered)
@@ -331,8 +350,46 @@ DEFAULT = tuple(q.name for q in QUANTITIES if q.default)
 
 
 def functions_of(ws: Workspace, quantities) -> list[Function]:
-    """The Functions of ``quantities`` (registry names) for one workspace, in the order given."""
-    return [fn for name in quantities for fn in REGISTRY[name].build(ws)]
+    """The Functions of ``quantities`` (registry names) for one workspace, in the order given; for a
+    chain with mimic joints, in its independent coordinates (:func:`coupled`)."""
+    out = []
+    for name in quantities:
+        quantity = REGISTRY[name]
+        if ws.model.mimic and quantity.coupling == "none":
+            raise ValueError(f"{ws.model.id}: {name} is not offered for chains with mimic joints")
+        for fn in quantity.build(ws):
+            out.append(coupled(fn, quantity.coupling, ws.model) if ws.model.mimic and quantity.coupling != "built"
+                       else fn)
+    return out
+
+
+def coupled_matrix(rule: str, model: Model, matrix: sp.Matrix) -> sp.Matrix:
+    """``matrix`` of the chain's joints as a matrix of its independent coordinates: the followers'
+    q, q̇, q̈ put in, then X G, Gᵀ X or Gᵀ X G by ``rule`` (see :class:`Quantity`)."""
+    G, follow = coupling(model)
+    matrix = sp.Matrix(matrix).xreplace(follow)
+    if rule in ("rows", "both"):
+        matrix = G.T * matrix
+    if rule in ("columns", "both"):
+        matrix = matrix * G
+    return matrix
+
+
+def coupled(fn: Function, rule: str, model: Model) -> Function:
+    """A Function of a chain with mimic joints, with the followers' coordinates no longer inputs."""
+    _, follow = coupling(model)
+    q, qd, qdd = coordinates(model)
+    groups = {"q": q, "qd": qd, "qdd": qdd}
+    inputs = tuple(Input(i.name, groups.get(i.name, i.symbols)) for i in fn.inputs)
+    follows = "; ".join(f"{model.joints[m.follower].q} = {sp.sstr(follow[model.joints[m.follower].q])}"
+                        for m in model.mimic)
+    doc = (f"{fn.doc} Mimic joints, no inputs: {follows}" +
+           ("; torques are those of the independent joints, G^T tau (virtual work)." if rule in ("rows", "both")
+            else "."))
+    return dataclasses.replace(
+        fn, doc=doc, inputs=inputs, assignments=tuple((s, e.xreplace(follow)) for s, e in fn.assignments),
+        outputs=tuple(Output(o.name, Matrix(coupled_matrix(rule, model, o.matrix))) for o in fn.outputs),
+        checks=tuple((e.xreplace(follow), m) for e, m in fn.checks))
 
 
 def functions_for(model: Model, quantities, prefix: str | None = None, motors: bool = True) -> list[Function]:

@@ -24,7 +24,7 @@ from derive.codegen.output import OutputError, check_target, write_tree
 from derive.codegen.printers.base import UnprintableError
 from derive.models.bounds import ID_PATTERN, is_identifier
 from derive.models.loader import available_models, load
-from derive.models.model import Model, ModelError, numeric
+from derive.models.model import Model, ModelError, coupling, numeric
 from derive.models.selection import (FRICTION_CHOICES, Selection, SelectionError, parse_gravity, parse_lock,
                                      parse_payload, select, split_top_level)
 from derive.models.urdf import SNAP
@@ -170,6 +170,10 @@ def cmd_show(args) -> int:
               f"base axis {list(j.base.axis)} point {list(j.base.point)}; link {clipped(j.link.name)} m={j.link.mass}"
               f"{friction}")
     print(f"  tool: {sp.Matrix(m.tool).tolist()}")
+    for mimic in m.mimic:
+        follower, leader = m.joints[mimic.follower], m.joints[mimic.leader]
+        print(f"  mimic: {clipped(follower.name)} follows {clipped(leader.name)}: "
+              f"{follower.q} = {sp.sstr(mimic.multiplier * leader.q + mimic.offset)} (no input)")
     if chosen.locked:
         print("  locked: " + ", ".join(f"{clipped(name, 60)} = {value}" for name, value in chosen.locked))
     if chosen.snapped:
@@ -182,7 +186,7 @@ def cmd_show(args) -> int:
 def cmd_fk(args) -> int:
     """derive fk MODEL: the pose by Ke, Kl, Kq, fk, DH or POE, optionally at given values."""
     m = selected(args.model, args).model
-    subs = _substitutions(m, args.at)
+    subs = {**coupling(m)[1], **_substitutions(m, args.at)}  # mimic joints follow their leaders
     methods = METHODS if args.method == "all" else (args.method,)
     for method in methods:
         if method == "Ke":
@@ -240,12 +244,17 @@ def cmd_dynamics(args) -> int:
 
     if args.quantity == "forces":
         for i, F in enumerate(dyn.forces(m, motors=motors), start=1):
+            F = F.xreplace(coupling(m)[1])
             for name, k in zip(("nx", "ny", "nz", "fx", "fy", "fz"), range(6)):
                 show(f"{name[0]}{i}{name[1]}", F[k])
         return 0
-    build = catalog.REGISTRY["g" if args.quantity == "G" else args.quantity].value
+    quantity = catalog.REGISTRY["g" if args.quantity == "G" else args.quantity]
     # a long chain's closed forms are out of reach: its recursion's recorded steps come first
-    value, steps = kin.structured(lambda model, program=None: build(model, motors=motors, program=program), m)
+    value, steps = kin.structured(lambda model, program=None: quantity.value(model, motors=motors, program=program), m)
+    if m.mimic:  # in the independent coordinates, the followers' values put in
+        _, follow = coupling(m)
+        value = catalog.coupled_matrix(quantity.coupling, m, value)
+        steps = [(s, e.xreplace(follow)) for s, e in steps]
     print(f"{args.quantity}:")
     for s, e in steps:
         show(s.name, e)

@@ -193,3 +193,90 @@ def test_the_locked_arm_against_pinocchios_reduced_model(urdf, rng):
         pin.framesForwardKinematics(reduced, data, q_pin)
         worst = max(worst, rel_err(np.asarray(fk(q)[0], float), data.oMf[tcp].homogeneous))
     assert worst <= 1e-12, worst
+
+
+# --- a mimic joint on the chain: the chain rule -------------------------------------------------
+
+
+def _coupled_arm() -> str:
+    """The arm with j3 following j2: q3 = 0.5 q2 + 0.1 (a coupled wrist, as in a linkage)."""
+    text = arm()
+    end = text.index("</joint>", text.index('<joint name="j3"'))
+    return text[:end] + '<mimic joint="j2" multiplier="0.5" offset="0.1"/>' + text[end:]
+
+
+def test_a_mimic_joint_on_the_chain_is_no_input(urdf):
+    from derive.models.model import coordinates, coupling
+
+    model = load_urdf(urdf(_coupled_arm())).model
+    assert [j.name for j in model.joints] == ["j1", "j2", "j3"] and len(model.mimic) == 1
+    G, follow = coupling(model)
+    assert G == sp.Matrix([[1, 0], [0, 1], [0, sp.Rational(1, 2)]])
+    assert follow[model.q[2]] == model.q[1] / 2 + sp.Rational(1, 10) and coordinates(model)[0] == model.q[:2]
+
+
+def test_the_coupled_arm_against_pinocchio(urdf, tmp_path, rng):
+    """The emitted C of a chain with a mimic joint against Pinocchio twice: its own mimic joints
+    (buildModelFromUrdf(mimic=True)), and the uncoupled model projected by hand, τ_c = Gᵀ τ(G q + o)."""
+    import json
+
+    from reference.emitted import c_library, call_c
+
+    path = urdf(_coupled_arm())
+    out = tmp_path / "out"
+    quantities = "fk,jacobian,tau,M,g,qdd,regressor"
+    run = subprocess.run([sys.executable, "-m", "derive", "emit", str(path), "--out", str(out), "--quantities",
+                          quantities], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    entries = {e["quantity"]: e for e in json.loads((out / "manifest.json").read_text())["functions"]}
+    assert [i["symbols"] for i in entries["tau"]["inputs"]] == [["q1", "q2"], ["qd1", "qd2"], ["qdd1", "qdd2"]]
+    (tmp_path / "build").mkdir()
+    lib = c_library(out, entries, ["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror"], tmp_path / "build")
+
+    def c(quantity, *point):
+        code, outs = call_c(lib, entries[quantity], [np.atleast_1d(np.asarray(x, float)) for x in point])
+        assert code == 0, quantity
+        return [o.reshape(e["shape"]) for o, e in zip(outs, entries[quantity]["outputs"])]
+
+    locked = {"finger1": 0.005}  # finger2 follows it: locked too
+    coupled = pin.buildModelFromUrdf(str(path), mimic=True)
+    q_ref = pin.neutral(coupled)
+    q_ref[coupled.joints[coupled.getJointId("finger1")].idx_q] = locked["finger1"]
+    # locking a leader alone is refused there: its follower goes too
+    reduced = pin.buildReducedModel(coupled, [coupled.getJointId("finger1"), coupled.getJointId("finger2")], q_ref)
+    assert reduced.nv == 2
+    free = pin.buildModelFromUrdf(str(path))
+    f_ref = pin.neutral(free)
+    for name in ("finger1", "finger2"):
+        f_ref[free.joints[free.getJointId(name)].idx_q] = 0.005
+    uncoupled = pin.buildReducedModel(free, [free.getJointId("finger1"), free.getJointId("finger2")], f_ref)
+    G = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 0.5]])
+    from derive.dynamics.regressor import parametrised
+    _, pi, values = parametrised(numeric(load_urdf(path).model))
+    pi = np.array([float(values[s]) for s in pi])  # the links' ten parameters each, in the joint frames
+    rd, ud = reduced.createData(), uncoupled.createData()
+    tcp = uncoupled.getFrameId("tcp")
+    worst = 0.0
+    for _ in range(100):
+        q, qd, qdd = rng.uniform(-1, 1, 2), rng.normal(size=2), rng.normal(size=2)
+        q_full = np.array([q[0], q[1], 0.5 * q[1] + 0.1])
+        pq = np.array([np.cos(q[0]), np.sin(q[0]), q[1]])
+        pq_full = np.array([np.cos(q[0]), np.sin(q[0]), q_full[1], q_full[2]])
+        tau_u = G.T @ pin.rnea(uncoupled, ud, pq_full, G @ qd, G @ qdd)
+        tau_r = pin.rnea(reduced, rd, pq, qd, qdd)
+        M = G.T @ pin.crba(uncoupled, ud, pq_full) @ G
+        M = np.triu(M) + np.triu(M, 1).T
+        g = G.T @ pin.computeGeneralizedGravity(uncoupled, ud, pq_full)
+        pin.computeJointJacobians(uncoupled, ud, pq_full)
+        pin.framesForwardKinematics(uncoupled, ud, pq_full)
+        J = pin.getFrameJacobian(uncoupled, ud, tcp, pin.LOCAL_WORLD_ALIGNED) @ G
+        tau = c("tau", q, qd, qdd)[0].ravel()
+        Y = c("regressor", q, qd, qdd)[0]
+        errors = [rel_err(tau, tau_u), rel_err(tau, tau_r), rel_err(c("M", q)[0], M), rel_err(c("g", q)[0].ravel(), g),
+                  rel_err(c("fk", q)[0], ud.oMf[tcp].homogeneous),
+                  rel_err(c("jacobian", q)[0], np.vstack([J[3:], J[:3]])),
+                  rel_err(c("qdd", q, qd, tau_u)[0].ravel(), qdd)]
+        errors.append(rel_err(Y @ pi, tau_r))
+        worst = max(worst, *errors)
+    print(f"\n  coupled arm (q3 = q2/2 + 1/10) vs pinocchio (mimic and projected): {worst:.2e}")
+    assert worst <= 1e-12, worst

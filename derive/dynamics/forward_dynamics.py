@@ -14,7 +14,7 @@ from derive.dynamics.chain import Chain, prepared
 from derive.dynamics.friction import joint_friction
 from derive.dynamics.mass_matrix import chain_mass_matrix
 from derive.dynamics.newton_euler import CLASSICAL, newton_euler
-from derive.models.model import Model
+from derive.models.model import Model, coupling
 
 # A pivot D_j of L D L^T at or below this fraction of tr M counts as zero.  For an exactly singular
 # M, rounding leaves D_j near n·ε·tr M (1.4e-14 for n = 64), while the pivots of a physical robot
@@ -32,13 +32,27 @@ def forward_dynamics(model: Model, applied, motors: bool = True, program: Progra
     form of :class:`derive.codegen.ir.Function.checks` (expression ≥ 0 when the pivot is usable):
     D_j / tr M − SINGULAR_PIVOT, or −1 for a pivot that is zero for every q.  (tr M = 0 makes
     every check NaN, which fails too.)  ``chain``: a prepared :class:`Chain` of ``model``.
+    For a chain with mimic joints (``model.mimic``), q̈ and ``applied`` are those of its independent
+    coordinates: M_c = Gᵀ M G and the bias Gᵀ h at the followers' values (virtual work).
     """
-    n, zero = model.dof, [0] * model.dof
-    chain = prepared(model, chain, motors=motors)
-    bias = newton_euler(chain, qdd=zero, program=program, arrangement=CLASSICAL).tau  # C q̇ + G
+    zero = [0] * model.dof
+    G, follow = coupling(model)
+    if follow:  # mimic joints: the recursion at the followers' values, then M_c = Gᵀ M G, h_c = Gᵀ h
+        if chain is not None:
+            raise ValueError(f"{model.id}: a chain with mimic joints prepares its own recursion")
+        chain = Chain.of(model, [j.q.xreplace(follow) for j in model.joints], motors)
+        rates = [j.qd.xreplace(follow) for j in model.joints]
+    else:
+        chain = prepared(model, chain, motors=motors)
+        rates = list(model.qd)
+    bias = newton_euler(chain, qd=rates, qdd=zero, program=program, arrangement=CLASSICAL).tau  # C q̇ + G
     if model.friction:
-        bias += joint_friction(model)
+        bias += joint_friction(model, rates)
     M = chain_mass_matrix(chain, program)
+    if follow:
+        M, bias = G.T * M * G, G.T * bias
+    names = [j.name for k, j in enumerate(model.joints) if k not in {m.follower for m in model.mimic}]
+    n = len(names)
     keep = program.let if program is not None else (lambda e: e)
     rhs = [keep(sp.sympify(a) - b) for a, b in zip(applied, bias)]
     L = [[sp.Integer(0)] * n for _ in range(n)]
@@ -48,7 +62,7 @@ def forward_dynamics(model: Model, applied, motors: bool = True, program: Progra
     for j in range(n):
         D[j] = keep(M[j, j] - sum((L[j][k] ** 2 * D[k] for k in range(j)), sp.Integer(0)))
         singular = D[j] == 0
-        message = f"mass matrix singular: pivot {j + 1} of L D L^T not positive (joint {model.joints[j].name})"
+        message = f"mass matrix singular: pivot {j + 1} of L D L^T not positive (joint {names[j]})"
         checks.append((sp.Integer(-1) if singular else D[j] / trace - SINGULAR_PIVOT, message))
         for i in range(j + 1, n):
             if not singular:

@@ -153,6 +153,18 @@ class Joint:
 
 
 @dataclass(frozen=True)
+class Mimic:
+    """A joint of the chain that follows another (URDF ``<mimic>``): q_follower = multiplier·q_leader +
+    offset, so q̇ and q̈ follow with the multiplier.  ``follower`` and ``leader`` are 0-based joint
+    indices; the leader follows no joint."""
+
+    follower: int
+    leader: int
+    multiplier: sp.Expr
+    offset: sp.Expr
+
+
+@dataclass(frozen=True)
 class Model:
     """A serial chain, frozen: joints in order from the base, the symbolic parameters and their named
     values, gravity in the base frame (m/s²) and the tool frame in the last joint frame.
@@ -160,6 +172,8 @@ class Model:
     ``friction``: the terms of the joints' :class:`Friction` that act (a subset of
     ``FRICTION_TERMS``; none by default).  ``inputs``: named argument arrays besides q, q̇, q̈
     and the parameters, such as ``g0`` (symbolic gravity) or ``payload``: (name, symbols).
+    ``mimic``: joints that follow others (:func:`coupling`); every derivation treats them as
+    joints of their own, and the functions of the model take the others' coordinates only.
     """
 
     id: str
@@ -173,6 +187,7 @@ class Model:
     tool: Matrix = field(default_factory=lambda: Matrix(sp.eye(4)))  # end effector in frame n
     friction: tuple[str, ...] = ()
     inputs: tuple[tuple[str, tuple[sp.Symbol, ...]], ...] = ()
+    mimic: tuple[Mimic, ...] = ()
 
     @property
     def dof(self) -> int:
@@ -192,6 +207,31 @@ class Model:
 
     def value_map(self) -> dict[sp.Symbol, sp.Expr]:
         return dict(self.values)
+
+
+def coupling(model: Model) -> tuple[sp.Matrix, dict]:
+    """(G, follow) of a chain with mimic joints: q = G q_c + offsets for the independent coordinates
+    q_c (:func:`coordinates`), G n × r; ``follow`` maps each follower's q, q̇, q̈ to its leader's
+    (m q + o, m q̇, m q̈).  Torques map back as τ_c = Gᵀ τ (virtual work), the mass matrix as Gᵀ M G,
+    a Jacobian as J G.  Without mimic joints G is the identity and ``follow`` empty."""
+    free = [k for k in range(model.dof) if k not in {m.follower for m in model.mimic}]
+    G = sp.zeros(model.dof, len(free))
+    for c, k in enumerate(free):
+        G[k, c] = 1
+    follow = {}
+    for m in model.mimic:
+        G[m.follower, free.index(m.leader)] = m.multiplier
+        f, leader = model.joints[m.follower], model.joints[m.leader]
+        follow.update({f.q: m.multiplier * leader.q + m.offset, f.qd: m.multiplier * leader.qd,
+                       f.qdd: m.multiplier * leader.qdd})
+    return G, follow
+
+
+def coordinates(model: Model) -> tuple[tuple[sp.Symbol, ...], tuple[sp.Symbol, ...], tuple[sp.Symbol, ...]]:
+    """q, q̇, q̈ of the joints that follow no other: the inputs of the model's functions."""
+    followers = {m.follower for m in model.mimic}
+    joints = [j for k, j in enumerate(model.joints) if k not in followers]
+    return tuple(j.q for j in joints), tuple(j.qd for j in joints), tuple(j.qdd for j in joints)
 
 
 def numeric(model: Model, keep=()) -> Model:

@@ -26,8 +26,9 @@ joint off the chain, at 0 or at the limit closest to 0.  The links of a locked
 branch ride on the chain link it hangs from, like those of fixed joints.  A
 mimic joint follows ``multiplier * q + offset`` of its leader: it is locked
 where its leader is; a follower on the chain whose leader is a free joint of
-the chain is refused (the chain rule is not supported), and so is a moving
-branch off the chain that follows a free joint.  Cycles of mimic joints are refused.
+the chain stays a joint of the chain that is no input (:attr:`Model.mimic`,
+:func:`derive.models.model.coupling`: the chain rule); a moving branch off the
+chain that would follow a free joint is refused, and so are cycles of mimic joints.
 
 Numbers are exact (decimal text -> rationals) and bounded as in
 :mod:`derive.algebra.expr`.  One snapping rule (:func:`snapped`): a number of an
@@ -64,7 +65,7 @@ from derive.algebra.expr import ExpressionError, parse_number, symbol
 from derive.algebra.messages import listing, one_line, quoted, shown
 from derive.models.bounds import MAX_DOF, MAX_FILE_BYTES, identifier_from, positive_semidefinite, read_model_file
 from derive.models.forms import home_frames
-from derive.models.model import BaseForm, Joint, Link, LocalForm, Matrix, Model, ModelError
+from derive.models.model import BaseForm, Joint, Link, LocalForm, Matrix, Mimic, Model, ModelError
 
 __all__ = ["load_urdf", "UrdfChain", "snapped", "SNAP"]
 
@@ -387,7 +388,7 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
     chain.reverse()
     on_chain = {j.name for j in chain}
     below = _subtree(base, children)
-    values = _positions(r, {j.name: j for j in joints}, on_chain, below, dict(lock or {}))
+    values, coupled = _positions(r, {j.name: j for j in joints}, on_chain, below, dict(lock or {}))
     rigid = {name: dataclasses.replace(j, value=values[name]) if name in values else j
              for name, j in ((j.name, j) for j in joints)}
     chain = [rigid[j.name] for j in chain]
@@ -431,20 +432,24 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
     robot_name = root.get("name") or path.stem
     tool = carried[tip][1]
     # title and source are shown in summaries and written into reports: one printable line each
+    index = {j.name: k for k, j in enumerate(moving)}
+    mimic = tuple(Mimic(index[name], index[leader], multiplier, offset)
+                  for name, (leader, multiplier, offset) in coupled.items())
     model = Model(id=model_id or identifier_from(robot_name), title=one_line(robot_name, 300),
                   source=one_line(f"URDF {path.name}, {base} -> {tip}", 300), path=str(path), joints=tuple(model_joints),
-                  parameters=(), values=(), gravity=Matrix(GRAVITY), tool=Matrix(tool))
+                  parameters=(), values=(), gravity=Matrix(GRAVITY), tool=Matrix(tool), mimic=mimic)
     locked = tuple((j.name, values[j.name]) for j in joints if j.name in values and j.child in below)
     return UrdfChain(model, dict(carried), robot_name, locked, tuple(r.snapped), tip,
                      tuple((j.damping, j.friction) for j in moving))
 
 
 def _positions(r: _Reader, joints: dict[str, _Joint], on_chain: set[str], below: set[str],
-               asked: dict) -> dict[str, sp.Expr]:
+               asked: dict) -> tuple[dict[str, sp.Expr], dict[str, tuple[str, sp.Expr, sp.Expr]]]:
     """The value of every locked joint: asked for, off the chain (0, or the limit closest to 0), or
-    a mimic joint whose leader is locked (multiplier * value + offset).  Refuses asked joints
-    that are not moving joints, values out of the limits, mimic cycles, and mimic joints that would
-    follow a free joint of the chain."""
+    a mimic joint whose leader is locked (multiplier * value + offset); and the mimic joints of the
+    chain that follow a free joint of it: name -> (leader, multiplier, offset), the leader followed
+    through chains of mimic joints.  Refuses asked joints that are not moving joints, values out of
+    the limits, mimic cycles, and mimic joints off the chain that would follow a free joint of it."""
     for name, value in asked.items():
         where = f"--lock {quoted(name, 40)}"
         j = joints.get(name)
@@ -456,6 +461,7 @@ def _positions(r: _Reader, joints: dict[str, _Joint], on_chain: set[str], below:
         if j.limits is not None and not j.limits[0] <= value <= j.limits[1]:
             r.fail(where, f"{shown(value)} is outside the joint's limits [{shown(j.limits[0])}, {shown(j.limits[1])}]")
     values: dict[str, sp.Expr] = {}
+    coupled: dict[str, tuple[str, sp.Expr, sp.Expr]] = {}
     for name, j in joints.items():
         if not j.moving or j.mimic is not None:
             continue
@@ -486,13 +492,12 @@ def _positions(r: _Reader, joints: dict[str, _Joint], on_chain: set[str], below:
         elif j.child not in below:
             continue  # above the base: part of what the chain stands on, never moving with it
         elif name in on_chain:
-            r.fail(f"joint {quoted(name, 40)}.mimic", f"follows the free joint {quoted(k.name, 40)} of the chain: "
-                   "mimic joints that move with the chain are not supported; lock one of them with --lock")
+            coupled[name] = (k.name, multiplier, offset)
         else:
             r.fail(f"joint {quoted(name, 40)}.mimic", f"off the chain, it follows the free joint "
                    f"{quoted(k.name, 40)} of the chain, so its branch would move with the chain: serial chains "
                    "only; lock that joint with --lock, or choose another tip")
-    return values
+    return values, coupled
 
 
 def _subtree(link: str, children: dict[str, list[_Joint]]) -> set[str]:
