@@ -218,7 +218,7 @@ def test_a_symbolic_payload_is_an_input_and_equals_the_numbers(rpr):
 
 @pytest.mark.parametrize("text, message", [
     ("m=-1", "negative mass"), ("c=1,2,3", "m=MASS .one number. is required"), ("1,2", "expected symbolic or m="), ("m=1,c=1,2", "expected three numbers"),
-    ("m=1,I=1,2", "expected six numbers"), ("m=1,I=1,1,5", "no inertia of a real body"), ("m=1,m=2", "at most once")])
+    ("m=1,I=1,2", "expected six numbers"), ("m=1,I=1,2,3,4,5,6,7,8,9", "not symmetric"), ("m=1,I=1,1,5", "no inertia of a real body"), ("m=1,m=2", "at most once")])
 def test_bad_payloads_are_refused_by_field(text, message):
     with pytest.raises(SelectionError, match=message):
         parse_payload(text)

@@ -223,7 +223,7 @@ def _write(tmp_path, text: str, name: str = "bad.urdf") -> Path:
      '</robot>', "not positive semi-definite"),
     ('<robot name="r"><link name="a"/><link name="b"/><link name="c"/><joint name="j" type="revolute">'
      '<parent link="a"/><child link="b"/></joint><joint name="k" type="revolute"><parent link="b"/>'
-     '<child link="c"/><mimic joint="j"/></joint></robot>', "joint 'k'.mimic: follows the free joint 'j' of the chain"),
+     '<child link="c"/><mimic joint="k"/></joint></robot>', "joint 'k'.mimic: the joint follows itself"),
 ])
 def test_bad_urdf_gets_a_clear_error_naming_file_and_field(tmp_path, text, message):
     path = _write(tmp_path, text)

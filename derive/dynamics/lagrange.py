@@ -46,7 +46,11 @@ def body_jacobians(model: Model) -> list[sp.Matrix]:
 
 
 def lagrange(model: Model, motors: bool = True) -> Lagrangian:
-    """Lagrange's equations of ``model`` (rotors included unless ``motors=False``); see the module docstring."""
+    """Lagrange's equations of ``model`` (rotors included unless ``motors=False``; the rigid bodies, no
+    joint friction); see the module docstring.  Chains with mimic joints are refused: their
+    coordinates are not the joints' (:func:`derive.models.model.coupling`)."""
+    if model.mimic:
+        raise ValueError(f"{model.id}: Lagrange's equations take independent joints; the chain has mimic joints")
     n, q, qd, qdd = model.dof, model.q, sp.Matrix(model.qd), sp.Matrix(model.qdd)
     g = sp.Matrix(model.gravity)
     Js = body_jacobians(model)

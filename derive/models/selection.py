@@ -266,7 +266,8 @@ def parse_gravity(text: str):
 
 def parse_payload(text: str) -> Payload | str:
     """``symbolic``, or ``m=MASS[,c=X,Y,Z][,I=IXX,IXY,IXZ,IYY,IYZ,IZZ]`` (I about the centre of mass,
-    tool-frame axes, in the order of a URDF ``<inertia>``; or ``I=IXX,IYY,IZZ`` for principal axes)."""
+    tool-frame axes, in the order of a URDF ``<inertia>``; or ``I=IXX,IYY,IZZ`` for principal axes, or the
+    nine entries of the matrix row by row)."""
     if text.strip() == "symbolic":
         return "symbolic"
     fields: dict[str, list[str]] = {}
@@ -293,8 +294,13 @@ def parse_payload(text: str) -> Payload | str:
     values = [_number(v, f"--payload I[{k}]") for k, v in enumerate(fields.get("I", ["0"] * 6))]
     if len(values) == 3:
         values = [values[0], 0, 0, values[1], 0, values[2]]
+    elif len(values) == 9:  # the whole matrix, row by row: symmetric
+        if any(values[3 * i + k] != values[3 * k + i] for i in range(3) for k in range(i)):
+            raise SelectionError("--payload I: the nine numbers of the inertia matrix are not symmetric")
+        values = [values[0], values[1], values[2], values[4], values[5], values[8]]
     if len(values) != 6:
-        raise SelectionError("--payload I: expected six numbers ixx,ixy,ixz,iyy,iyz,izz (or three principal ones)")
+        raise SelectionError("--payload I: expected six numbers ixx,ixy,ixz,iyy,iyz,izz (three principal ones, or "
+                             "the nine of the matrix)")
     ixx, ixy, ixz, iyy, iyz, izz = values
     inertia = sp.Matrix([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     if not positive_semidefinite(inertia) or not positive_semidefinite(inertia.trace() / 2 * sp.eye(3) - inertia):

@@ -483,8 +483,9 @@ def _positions(r: _Reader, joints: dict[str, _Joint], on_chain: set[str], below:
                 r.fail(where, f"joint={quoted(k.mimic.leader, 40)} is no moving joint of the file")
             multiplier, offset = multiplier * k.mimic.multiplier, multiplier * k.mimic.offset + offset
             if leader.name in seen:
-                r.fail(where, f"the mimic joints {listing(seen[seen.index(leader.name):], quote=True)} follow each "
-                       "other in a cycle")
+                cycle = seen[seen.index(leader.name):]
+                r.fail(where, "the joint follows itself" if len(cycle) == 1 else
+                       f"the mimic joints {listing(cycle, quote=True)} follow each other in a cycle")
             seen.append(leader.name)
             k = leader
         if k.name in values:
