@@ -177,7 +177,7 @@ def cmd_show(args) -> int:
     if chosen.locked:
         print("  locked: " + ", ".join(f"{clipped(name, 60)} = {value}" for name, value in chosen.locked))
     if chosen.snapped:
-        print(f"  snapped: {len(chosen.snapped)} numbers within {SNAP:g} of an exact value, taken as it:")
+        print(f"  snapped: {len(chosen.snapped)} numbers within {SNAP:g} (relative) of an exact value, taken as it:")
         for where, text, value in chosen.snapped:
             print(f"    {where}: {text} -> {value}")
     return 0

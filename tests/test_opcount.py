@@ -36,3 +36,20 @@ def test_numeric_puma_tau_is_cheaper_than_the_symbolic_one():
     num = next(e["ops"] for e in MANIFEST["functions"] if e["name"] == "puma560_tau")
     sym = next(e["ops"] for e in MANIFEST["functions"] if e["name"] == "puma560_sym_tau")
     assert num["mul"] + num["add"] < sym["mul"] + sym["add"]
+
+
+def test_factoring_ends_on_float_coefficients():
+    """Rotations folded into floats (a long URDF chain) give sums whose terms share a Float
+    coefficient; dividing by it leaves Float(1.0), which SymPy does not equal 1: a unit all the same."""
+    import sympy as sp
+
+    from derive.codegen.ir import Function, Input, Output
+
+    x, y, z = sp.symbols("x y z", real=True)
+    value = sp.Float(2.0) * x + sp.Float(2.0) * y + sp.Float(0.5) * x * z + sp.Float(0.5) * y * z
+    fn = Function("f", "m", "fk", "doc", (Input("q", (x, y, z)),), (Output("T", sp.ImmutableMatrix([value])),))
+    low = lower(fn)  # recursed without end before
+    expr = low.outputs[0][0]
+    for s, e in reversed(low.temporaries):
+        expr = expr.xreplace({s: e})
+    assert sp.expand(expr - value) == 0

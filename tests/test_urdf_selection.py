@@ -156,14 +156,16 @@ def test_one_snapping_rule_and_show_lists_what_it_snapped(urdf):
     assert snapped(sp.Rational("-0.7853981633974483")) == -sp.pi / 4
     assert snapped(sp.Rational("0.6981317007977318")) == 2 * sp.pi / 9
     assert snapped(sp.Rational("0.7071067811865476")) == sp.sqrt(2) / 2
-    assert snapped(sp.Rational("1e-13")) == 0
-    # a rounded angle is a different number: taken as written (1.5708 is 3.7e-6 from pi/2)
-    for text in ("1.5708", "0.7854", "3.1415", "0.26242", "0.7071"):
+    assert snapped(sp.Rational("1e-16")) == 0 and snapped(sp.Rational("1e-13")) == sp.Rational("1e-13")
+    assert snapped(sp.Rational("1.570796326794897")) == sp.pi / 2  # a neighbouring double of pi/2
+    # a rounded angle is a different number: taken as written (1.5708 is 3.7e-6 from pi/2, and
+    # 3.14159265359 2e-13 from pi, enough to move a 6-joint arm's tau by 1e-12)
+    for text in ("1.5708", "0.7854", "3.1415", "0.26242", "0.7071", "3.14159265359", "1.57079632679"):
         assert snapped(sp.Rational(text)) == sp.Rational(text)
-    assert SNAP == 1e-12
+    assert SNAP == 1e-15
     run = subprocess.run([sys.executable, "-m", "derive", "show", str(urdf(arm()))], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
-    assert "snapped: 2 numbers within 1e-12 of an exact value" in run.stdout
+    assert "snapped: 2 numbers within 1e-15 (relative) of an exact value" in run.stdout
     assert "joint 'j2'.origin.rpy[0]: 1.5707963267948966 -> pi/2" in run.stdout
     assert "joint 'hand_joint'.origin.rpy[2]: -0.7853981633974483 -> -pi/4" in run.stdout
     assert "derive: locked 2 joints: finger1=1/200, finger2=1/200" in run.stderr

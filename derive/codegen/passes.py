@@ -103,7 +103,7 @@ class _Factoring:
         for t in terms:
             c, rest = t.as_coeff_Mul()
             keys = {f for f in sp.Mul.make_args(rest) if f.is_Symbol}
-            if c not in (1, -1):
+            if abs(float(c)) != 1.0:  # 1.0 is a unit too (SymPy's Float(1.0) != 1): no key, or no end
                 keys.add(abs(c))
             for k in keys:
                 counts[k] = counts.get(k, 0) + 1

@@ -32,11 +32,12 @@ chain that would follow a free joint is refused, and so are cycles of mimic join
 
 Numbers are exact (decimal text -> rationals) and bounded as in
 :mod:`derive.algebra.expr`.  One snapping rule (:func:`snapped`): a number of an
-origin (xyz, rpy) or an axis within ``SNAP`` (1e-12, absolute) of k pi / n
-(n <= 12) or of +-sqrt(2)/2, +-sqrt(3)/2 is taken as that value, so that the usual frame
-rotations stay exact; :attr:`UrdfChain.snapped` lists each such number.
-Within 1e-12 the result stays what a double-precision reading of the file
-gives.  Gravity is (0, 0, -9.81) m/s^2 in the base frame unless given.
+origin (xyz, rpy) or an axis within ``SNAP`` (1e-15) times max(1, |value|) of
+k pi / n (n <= 12) or of +-sqrt(2)/2, +-sqrt(3)/2 is taken as that value, so that
+the usual frame rotations stay exact; :attr:`UrdfChain.snapped` lists each such
+number.  That is the double of the exact value (as a program writes pi/2), so
+the file still reads as a double-precision reader reads it; a rounded text
+(1.5708, 3.14159265359) is a different number and stays as written.  Gravity is (0, 0, -9.81) m/s^2 in the base frame unless given.
 
 ``floating`` and ``planar`` joints, links with two parents and closed loops of
 joints are errors naming the joint.  Every traversal of the tree is iterative
@@ -72,7 +73,10 @@ __all__ = ["load_urdf", "UrdfChain", "snapped", "SNAP"]
 MOVING = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
 UNSUPPORTED = {"floating", "planar"}
 GRAVITY = (0, 0, sp.Rational(-981, 100))
-SNAP = 1e-12  # absolute: how close a number must be to k pi / n or +-sqrt(2)/2, +-sqrt(3)/2 to be taken as it
+# how close a number must be to k pi / n or +-sqrt(2)/2, +-sqrt(3)/2 to be taken as it, relative to max(1, |it|):
+# two units in the last place of a double, so that only the double of the exact value (what a program writes
+# for pi/2) is snapped, and a snapped file still reads as a double-precision reader (Pinocchio) reads it
+SNAP = 1e-15
 SNAP_DENOMINATORS = range(1, 13)
 SNAP_ROOTS = (sp.sqrt(2) / 2, sp.sqrt(3) / 2)
 IDENTITY = sp.ImmutableMatrix([1, 0, 0, 0])  # the quaternion of no rotation
@@ -80,14 +84,16 @@ MAX_ELEMENTS = 10_000  # links, and joints: far beyond any robot, and each costs
 
 
 def snapped(value: sp.Rational) -> sp.Expr:
-    """The one snapping rule: ``value`` if no exact value lies within ``SNAP`` of it, else that
-    value: k pi / n for the smallest n <= 12 (0 for a number within SNAP of 0), or +-sqrt(2)/2, +-sqrt(3)/2."""
+    """The one snapping rule: ``value`` if no exact value lies within ``SNAP`` · max(1, |exact value|)
+    of it, else that value: k pi / n for the smallest n <= 12 (0 for a number within SNAP of 0), or
+    +-sqrt(2)/2, +-sqrt(3)/2."""
     if value == 0:
         return value
     x = float(value)
     for n in SNAP_DENOMINATORS:
         k = round(x * n / math.pi)
-        if abs(x - k * math.pi / n) <= SNAP:
+        exact = k * math.pi / n
+        if abs(x - exact) <= SNAP * max(1.0, abs(exact)):
             return sp.Rational(k, n) * sp.pi
     for root in SNAP_ROOTS:
         for sign in (1, -1):
@@ -438,7 +444,7 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
     model = Model(id=model_id or identifier_from(robot_name), title=one_line(robot_name, 300),
                   source=one_line(f"URDF {path.name}, {base} -> {tip}", 300), path=str(path), joints=tuple(model_joints),
                   parameters=(), values=(), gravity=Matrix(GRAVITY), tool=Matrix(tool), mimic=mimic)
-    locked = tuple((j.name, values[j.name]) for j in joints if j.name in values and j.child in below)
+    locked = tuple((j.name, values[j.name]) for j in joints if j.name in values and j.parent in below)
     return UrdfChain(model, dict(carried), robot_name, locked, tuple(r.snapped), tip,
                      tuple((j.damping, j.friction) for j in moving))
 
@@ -490,7 +496,7 @@ def _positions(r: _Reader, joints: dict[str, _Joint], on_chain: set[str], below:
             k = leader
         if k.name in values:
             values[name] = multiplier * values[k.name] + offset
-        elif j.child not in below:
+        elif j.parent not in below:
             continue  # above the base: part of what the chain stands on, never moving with it
         elif name in on_chain:
             coupled[name] = (k.name, multiplier, offset)
