@@ -5,14 +5,17 @@ acts on it (friction, a numeric tool payload, gravity).  :func:`build` runs the 
 (``python -m derive emit``: the whole product), compiles the C it writes into one shared
 library, and builds the reference the brief of the test matrix asks for, from the URDF alone:
 
-* ``pin.buildModelFromUrdf`` (fixed base), the payload added to the inertia of the tip
-  frame's joint, then ``pin.buildReducedModel`` with every joint not on the chain locked at
-  the value derive says it locked (checked against the rule, read independently: 0, or the
-  limit closest to 0, or ``multiplier * leader + offset`` for a ``<mimic>`` follower);
+* ``pin.buildModelFromUrdf`` (fixed base) on the URDF with the numbers derive snapped to
+  multiples of pi written as those exact values (:func:`as_read`), the payload added to the
+  inertia of the tip frame's joint, then ``pin.buildReducedModel`` with every joint off the
+  chain locked at the value derive says it locked, which is checked against the rule read
+  independently (0, or the limit closest to 0, or ``multiplier * leader + offset`` for a
+  ``<mimic>`` follower);
 * Pinocchio's gravity is ``R_world_base @ g_base``, so both sides describe the same world.
 
-:func:`compare` draws states and returns the worst relative error per quantity, where
-relative is ``max|a - b| / max(1, max|b|)``.
+:func:`measure` draws the states and returns the worst relative error per quantity, where
+relative is ``max|a - b| / max(1, max|b|)``; the ``test_*`` functions at the end are the tests
+every file of the matrix runs on its own ``built`` fixture.
 """
 
 from __future__ import annotations
@@ -65,7 +68,6 @@ class Case:
     chain: tuple[str, ...] = ()  # the joints expected on the chain, in order
     expect_tip: str | None = None  # the default tip derive should choose (when ``tip`` is None)
     known_locks: tuple[tuple[str, float], ...] = ()  # lock values read off the URDF by hand
-    regressor: bool = True  # emit and compare the regressor
     xfail_locks: str | None = None  # why derive's list of locked joints is known to be wrong
 
 
@@ -377,7 +379,7 @@ def build(case: Case, tmp: Path) -> Built:
     expected = expected_lock(full, path, set(names), dict(case.lock))
     _, pi, values = parametrised(chosen.model)
     pi = np.array([float(values[s]) for s in pi])
-    plain = emit(path, tmp / "plain", case, "fk,jacobian,frames,tau,M,g" + ",regressor" * case.regressor, [])
+    plain = emit(path, tmp / "plain", case, "fk,jacobian,frames,tau,M,g,regressor", [])
     read = as_read(path, chosen.snapped, tmp / "as-read")
     # joints above the base (or beside it) cannot move the chain: Pinocchio holds them by the rule too
     values = {**expected, **locked}
@@ -391,7 +393,7 @@ def build(case: Case, tmp: Path) -> Built:
     if case.gravity:
         extra += ["--gravity=" + ",".join(map(repr, case.gravity))]
     if extra:
-        built.loaded = emit(path, tmp / "loaded", case, "tau,M,g" + ",regressor" * case.regressor, extra)
+        built.loaded = emit(path, tmp / "loaded", case, "tau,M,g,regressor", extra)
         built.ref_loaded = reference(read, case, names, values, chain.tip, case.payload,
                                      case.gravity or (0.0, 0.0, -9.81))
     built.worst = measure(built)
@@ -440,8 +442,6 @@ def measure(b: Built) -> dict:
         frames = b.plain("frames", q=q)
         if b.loaded is not None:
             _measure_loaded(b, note, q, qd, qdd, frames)
-        if not b.case.regressor:
-            continue
         pin.framesForwardKinematics(ref.model, ref.data, cq)
         A = _regressor_map(ref, frames)
         A0 = A if A0 is None else A0
@@ -453,8 +453,7 @@ def measure(b: Built) -> dict:
         note("Y pi", Y @ b.pi, tau)
         Ys.append(Y)
         Yp.append(Y_pin)
-    if Ys:
-        worst["rank"] = tuple(_rank(np.vstack(Y)) for Y in (Ys, Yp))
+    worst["rank"] = tuple(_rank(np.vstack(Y)) for Y in (Ys, Yp))
     return worst
 
 
@@ -484,8 +483,6 @@ def _measure_loaded(b: Built, note, q, qd, qdd, frames) -> None:
     note("tau+", b.loaded("tau", q=q, qd=qd, qdd=qdd).ravel(), tau)
     note("M+", b.loaded("M", q=q), mass_matrix(ref, cq))
     note("g+", b.loaded("g", q=q).ravel(), np.array(pin.computeGeneralizedGravity(ref.model, ref.data, cq))[order])
-    if not b.case.regressor:
-        return
     pin.framesForwardKinematics(ref.model, ref.data, cq)
     A = _regressor_map(ref, frames)
     Y = b.loaded("regressor", q=q, qd=qd, qdd=qdd)
@@ -566,8 +563,6 @@ def test_tau_M_g_match_pinocchio(built):
 def test_regressor_matches_pinocchio_column_by_column(built):
     """Y = Y_pin A, A the constant map between the two models' joint frames (checked constant);
     Y π_ours = rnea; the stacked regressors have the same rank."""
-    if not built.case.regressor:
-        pytest.skip(f"{built.case.name}: the regressor is emitted in a test of its own")
     w = built.worst
     assert max(w["A const"], w["Y"], w["Y pi"]) <= TOLERANCE, w
     assert w["rank"][0] == w["rank"][1], w["rank"]
@@ -579,5 +574,4 @@ def test_friction_payload_and_gravity_match_pinocchio(built):
     if built.loaded is None:
         pytest.skip(f"{built.case.name}: the case sets no friction, payload or gravity")
     w = built.worst
-    keys = ("tau+", "M+", "g+") + ("Y+", "Y+ pi") * built.case.regressor
-    assert max(w[k] for k in keys) <= TOLERANCE, w
+    assert max(w[k] for k in ("tau+", "M+", "g+", "Y+", "Y+ pi")) <= TOLERANCE, w
