@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import pytest
 
-from reference.published import (Case, build, test_fk_and_jacobian_match_pinocchio,  # noqa: F401 (collected here)
+from reference.published import Case, build
+from reference.published import (test_fk_and_jacobian_match_pinocchio,  # noqa: F401 (collected here)
                                  test_friction_payload_and_gravity_match_pinocchio,
                                  test_joints_off_the_chain_are_locked_by_the_rule,
                                  test_only_joints_below_the_base_are_reported_locked,

@@ -4,7 +4,8 @@ The fast part of the matrix of example-robot-data robots (see tests/reference/pu
 for how each chain is derived and compared): the front-left legs of Solo12 (base_link ->
 FL_FOOT), ANYmal C (base -> LF_FOOT: links and joints share names, frames are taken by
 pin.BODY) and Unitree Go1 (trunk -> FL_foot: the other calves locked at -0.888, the limit
-closest to 0; <dynamics> damping 0.01, friction 0.2), and a UR3 with a payload.  Each is
+closest to 0; <dynamics> damping 0.01, friction 0.2), and a UR3 with a payload; slow: ANYmal's
+leg from its rolled hip link LF_HAA, where -z of the base is not -z of the world.  Each is
 emitted twice: with the defaults, and with a gravity not along -z of the base (and the
 URDF's friction, and a payload, where given; ANYmal, whose interleaved fixed joints make it the
 slowest leg, only once).  Also: the CLI's errors and notes on these files.
@@ -31,6 +32,10 @@ CASES = [
          gravity=(0.3, -1.2, -9.7)),
     Case("anymal_lf", "anymal_c_simple_description/urdf/anymal.urdf", tip="LF_FOOT",
          chain=("LF_HAA", "LF_HFE", "LF_KFE")),
+    # from the link LF_HAA, rolled 5 pi / 6 from the trunk: gravity -z of that base is not -z of the
+    # world, so Pinocchio's gravity is R_world_base (0, 0, -9.81)
+    pytest.param(Case("anymal_lf_rolled", "anymal_c_simple_description/urdf/anymal.urdf", base="LF_HAA", tip="LF_FOOT",
+                      chain=("LF_HAA", "LF_HFE", "LF_KFE")), marks=pytest.mark.slow),
     Case("go1_fl", "go1_description/urdf/go1.urdf", base="trunk", tip="FL_foot",
          chain=("FL_hip_joint", "FL_thigh_joint", "FL_calf_joint"), friction=True,
          # 0 is outside the calves' limits [-2.818, -0.888]
