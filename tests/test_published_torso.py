@@ -15,6 +15,7 @@ without the emit in test_baxter_grippers_follow_their_locked_leader.
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -73,7 +74,7 @@ def test_baxter_arm_jacobian_can_be_emitted(tmp_path):
     """The smallest failing emit of a Baxter arm (tau, M, g alone can be emitted)."""
     run = subprocess.run([sys.executable, "-m", "derive", "emit", str(published(BAXTER)), "--base", "torso", "--tip",
                           "left_gripper", "--quantities", "jacobian", "--out", str(tmp_path / "out")],
-                         cwd=ROOT, capture_output=True, text=True)
+                         cwd=ROOT, env=dict(os.environ, PYTHONHASHSEED="0"), capture_output=True, text=True)
     assert run.returncode == 0 and "Traceback" not in run.stderr, run.stderr[-300:]
 
 

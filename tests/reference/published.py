@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import ctypes
 import json
+import os
 import re
 import subprocess
 import sys
@@ -103,7 +104,10 @@ def emit(path: Path, out: Path, case: Case, quantities: str, extra: list[str]) -
         args += ["--tip", case.tip]
     if case.lock:
         args += ["--lock=" + ",".join(f"{n}={v!r}" for n, v in case.lock)]
-    run = subprocess.run(args + extra, cwd=ROOT, capture_output=True, text=True)
+    # a fixed hash seed: whether derive can lower TIAGo's fk depends on it (seeds 0 to 5 fail, as
+    # does Baxter's jacobian under seed 0); pinned, the matrix gives the same verdict on every run
+    env = dict(os.environ, PYTHONHASHSEED="0")
+    run = subprocess.run(args + extra, cwd=ROOT, env=env, capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     manifest = json.loads((out / "manifest.json").read_text())
     sources = [str(out / e["c"]["source"]) for e in manifest["functions"]]
