@@ -80,17 +80,18 @@ def test_a_branching_tree_without_tip_exits_2_listing_leaves(tmp_path):
 
 
 def test_show_lists_every_snapped_number_with_its_text(tmp_path):
-    """`derive show` on a Baxter arm: each snapped number is the text at that field of the file,
-    within the stated tolerance of the rational multiple of pi it was taken as."""
+    """`derive show` on the Panda: each snapped number is the text at that field of the file,
+    within the stated tolerance (relative to max(1, |value|)) of the rational multiple of pi it was
+    taken as."""
     import sympy as sp
 
-    path = published("baxter_description/urdf/baxter.urdf")
-    run = subprocess.run([sys.executable, "-m", "derive", "show", str(path), "--base", "torso", "--tip",
-                          "left_gripper"], cwd=ROOT, capture_output=True, text=True)
+    path = published("panda_description/urdf/panda.urdf")  # written by a program: pi/2 as 1.5707963267948966
+    run = subprocess.run([sys.executable, "-m", "derive", "show", str(path)], cwd=ROOT, capture_output=True,
+                         text=True)
     assert run.returncode == 0, run.stderr
     lines = run.stdout.splitlines()
     (k,) = [i for i, x in enumerate(lines) if x.strip().startswith("snapped: ")]
-    head = re.match(r"\s*snapped: (\d+) numbers? within (\S+) of", lines[k])
+    head = re.match(r"\s*snapped: (\d+) numbers? within (\S+) \(relative\) of", lines[k])
     count, tolerance = int(head[1]), float(head[2])
     entries = [x.strip() for x in lines[k + 1:k + 1 + count]]
     assert len(entries) == count > 0
@@ -103,4 +104,5 @@ def test_show_lists_every_snapped_number_with_its_text(tmp_path):
         assert element is not None, entry
         assert element.get(attribute).split()[index] == text, entry
         exact = sp.sympify(value)
-        assert (exact / sp.pi).is_Rational and abs(float(text) - float(exact)) <= tolerance, entry
+        assert (exact / sp.pi).is_Rational, entry
+        assert abs(float(text) - float(exact)) <= tolerance * max(1.0, abs(float(exact))), entry

@@ -8,14 +8,13 @@ identity) to the gripper base, and TIAGo's arm from torso_lift_link to arm_tool_
 torso lift, head, wheels and the 36 hand joints locked).  All have <dynamics>: --friction full
 is checked against Pinocchio's reading of it.  How: tests/reference/published.py.
 
-Baxter and TIAGo are marked xfail (strict): `derive emit` dies of a RecursionError on them
-(test_baxter_arm_jacobian_can_be_emitted is the smallest case); their locks are checked
-without the emit in test_baxter_grippers_follow_their_locked_leader.
+Baxter's arms fold unsnapped rotations (yaw 0.7854 at the arm mounts) into floats, whose sums
+once sent the factoring pass into endless recursion: test_baxter_arm_jacobian_can_be_emitted is
+the smallest such emit.
 """
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 
@@ -33,32 +32,22 @@ pytestmark = pytest.mark.slow
 BAXTER = "baxter_description/urdf/baxter.urdf"
 TALOS = "talos_data/robots/talos_reduced.urdf"
 ARM = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
-# derive/models/urdf.py: UrdfChain.locked takes the joints whose *child* is in the base's subtree,
-# which the base itself is: the joint carrying the base is reported locked, its parent joints not
-ABOVE = ("the joint whose child link is the base ({}) is reported locked at 0, though it is above the base "
-         "(the other joints above it are not)")
-# derive emit cannot lower Baxter's jacobian and frames, nor fk after other quantities
-# (test_baxter_arm_jacobian_can_be_emitted), nor TIAGo's fk after the others: these cases are
-# expected to fail until it can
-EMIT_FAILS = pytest.mark.xfail(strict=True, reason="derive emit: RecursionError in derive/codegen/passes.py "
-                                 "_Factoring._sum (a Float coefficient shared by two terms)")
 CASES = [
     pytest.param(Case("baxter_left", BAXTER, base="torso", tip="left_gripper", friction=True,
-                      chain=tuple(f"left_{j}" for j in ARM)), marks=EMIT_FAILS),
+                      chain=tuple(f"left_{j}" for j in ARM))),
     pytest.param(Case("baxter_right", BAXTER, base="torso", tip="right_gripper", friction=True,
                       lock=(("r_gripper_l_finger_joint", 0.015),),
                       known_locks=(("r_gripper_r_finger_joint", -0.015),),  # <mimic ... multiplier="-1"/>
-                      chain=tuple(f"right_{j}" for j in ARM)), marks=EMIT_FAILS),
+                      chain=tuple(f"right_{j}" for j in ARM))),
     Case("talos_left", TALOS, base="torso_2_link", tip="gripper_left_base_link", friction=True,
-         gravity=(0.0, -1.0, -9.76), xfail_locks=ABOVE.format("torso_2_joint"),
+         gravity=(0.0, -1.0, -9.76),
          chain=tuple(f"arm_left_{k}_joint" for k in range(1, 8))),
     Case("talos_right", TALOS, base="torso_2_link", tip="gripper_right_base_link", friction=True,
-         xfail_locks=ABOVE.format("torso_2_joint"),
          chain=tuple(f"arm_right_{k}_joint" for k in range(1, 8))),
     pytest.param(Case("tiago_arm", "tiago_description/robots/tiago.urdf", base="torso_lift_link",
-                      tip="arm_tool_link", friction=True, xfail_locks=ABOVE.format("torso_lift_joint"),
+                      tip="arm_tool_link", friction=True,
                       payload=(0.5, (0.0, 0.0, 0.05), (0.001, 0.0, 0.0, 0.001, 0.0, 0.0005)),
-                      chain=tuple(f"arm_{k}_joint" for k in range(1, 8))), marks=EMIT_FAILS),
+                      chain=tuple(f"arm_{k}_joint" for k in range(1, 8)))),
 ]
 
 
@@ -67,14 +56,11 @@ def built(request, tmp_path_factory):
     return build(request.param, tmp_path_factory.mktemp(request.param.name))
 
 
-@pytest.mark.xfail(strict=True, reason="derive/codegen/passes.py _Factoring._sum recurses without end on a sum "
-                   "whose terms share a Float coefficient (2.0*x + 2.0*y): t / k leaves a Float 1.0, which is not "
-                   "== 1 in SymPy 1.13+, so 1.0 is a shared factor again")
 def test_baxter_arm_jacobian_can_be_emitted(tmp_path):
     """The smallest failing emit of a Baxter arm (tau, M, g alone can be emitted)."""
     run = subprocess.run([sys.executable, "-m", "derive", "emit", str(published(BAXTER)), "--base", "torso", "--tip",
                           "left_gripper", "--quantities", "jacobian", "--out", str(tmp_path / "out")],
-                         cwd=ROOT, env=dict(os.environ, PYTHONHASHSEED="0"), capture_output=True, text=True)
+                         cwd=ROOT, capture_output=True, text=True)
     assert run.returncode == 0 and "Traceback" not in run.stderr, run.stderr[-300:]
 
 

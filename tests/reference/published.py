@@ -3,7 +3,7 @@
 A :class:`Case` names a chain of a published URDF (base, tip, joints locked by hand) and what
 acts on it (friction, a numeric tool payload, gravity).  :func:`build` runs the command line
 (``python -m derive emit``: the whole product), compiles the C it writes into one shared
-library, and builds the reference the brief of the test matrix asks for, from the URDF alone:
+library, and builds the reference from the URDF alone:
 
 * ``pin.buildModelFromUrdf`` (fixed base) on the URDF with the numbers derive snapped to
   multiples of pi written as those exact values (:func:`as_read`), the payload added to the
@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import ctypes
 import json
-import os
 import re
 import subprocess
 import sys
@@ -69,7 +68,6 @@ class Case:
     chain: tuple[str, ...] = ()  # the joints expected on the chain, in order
     expect_tip: str | None = None  # the default tip derive should choose (when ``tip`` is None)
     known_locks: tuple[tuple[str, float], ...] = ()  # lock values read off the URDF by hand
-    xfail_locks: str | None = None  # why derive's list of locked joints is known to be wrong
 
 
 @dataclass
@@ -104,10 +102,7 @@ def emit(path: Path, out: Path, case: Case, quantities: str, extra: list[str]) -
         args += ["--tip", case.tip]
     if case.lock:
         args += ["--lock=" + ",".join(f"{n}={v!r}" for n, v in case.lock)]
-    # a fixed hash seed: whether derive can lower TIAGo's fk depends on it (seeds 0 to 5 fail, as
-    # does Baxter's jacobian under seed 0); pinned, the matrix gives the same verdict on every run
-    env = dict(os.environ, PYTHONHASHSEED="0")
-    run = subprocess.run(args + extra, cwd=ROOT, env=env, capture_output=True, text=True)
+    run = subprocess.run(args + extra, cwd=ROOT, capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     manifest = json.loads((out / "manifest.json").read_text())
     sources = [str(out / e["c"]["source"]) for e in manifest["functions"]]
@@ -549,10 +544,8 @@ def test_joints_off_the_chain_are_locked_by_the_rule(built):
     assert all(abs(built.locked[n] - v) <= 1e-15 for n, v in shown), shown
 
 
-def test_only_joints_below_the_base_are_reported_locked(built, request):
+def test_only_joints_below_the_base_are_reported_locked(built):
     """Joints above the base (TALOS's torso, TIAGo's lift) do not move the chain: not "locked"."""
-    if built.case.xfail_locks:
-        request.applymarker(pytest.mark.xfail(strict=True, reason=built.case.xfail_locks))
     assert set(built.locked) == built.below - set(built.chain), set(built.locked) ^ (built.below - set(built.chain))
 
 
