@@ -1,10 +1,11 @@
 """Legs of published quadrupeds from the trunk, and a UR3, through `derive emit` against Pinocchio.
 
-The fast part of the matrix of example-robot-data robots (see tests/reference/published.py
-for how each chain is derived and compared): the front-left legs of Solo12 (base_link ->
+The legs of the matrix of example-robot-data robots (see tests/reference/published.py for how
+each chain is derived and compared; Solo12's leg is the fast case, the rest is slow): the
+front-left legs of Solo12 (base_link ->
 FL_FOOT), ANYmal C (base -> LF_FOOT: links and joints share names, frames are taken by
 pin.BODY) and Unitree Go1 (trunk -> FL_foot: the other calves locked at -0.888, the limit
-closest to 0; <dynamics> damping 0.01, friction 0.2), and a UR3 with a payload; slow: ANYmal's
+closest to 0; <dynamics> damping 0.01, friction 0.2); slow: a UR3 with a payload, and ANYmal's
 leg from its rolled hip link LF_HAA, where -z of the base is not -z of the world.  Each is
 emitted twice: with the defaults, and with a gravity not along -z of the base (and the
 URDF's friction, and a payload, where given; ANYmal, whose interleaved fixed joints make it the
@@ -30,18 +31,21 @@ from reference.published import (test_fk_and_jacobian_match_pinocchio,  # noqa: 
 CASES = [
     Case("solo12_fl", "solo_description/robots/solo12.urdf", tip="FL_FOOT", chain=("FL_HAA", "FL_HFE", "FL_KFE"),
          gravity=(0.3, -1.2, -9.7)),
-    Case("anymal_lf", "anymal_c_simple_description/urdf/anymal.urdf", tip="LF_FOOT",
-         chain=("LF_HAA", "LF_HFE", "LF_KFE")),
+    pytest.param(Case("anymal_lf", "anymal_c_simple_description/urdf/anymal.urdf", tip="LF_FOOT",
+                      chain=("LF_HAA", "LF_HFE", "LF_KFE")), marks=pytest.mark.slow),
     # from the link LF_HAA, rolled 5 pi / 6 from the trunk: gravity -z of that base is not -z of the
     # world, so Pinocchio's gravity is R_world_base (0, 0, -9.81)
     pytest.param(Case("anymal_lf_rolled", "anymal_c_simple_description/urdf/anymal.urdf", base="LF_HAA", tip="LF_FOOT",
                       chain=("LF_HAA", "LF_HFE", "LF_KFE")), marks=pytest.mark.slow),
-    Case("go1_fl", "go1_description/urdf/go1.urdf", base="trunk", tip="FL_foot",
-         chain=("FL_hip_joint", "FL_thigh_joint", "FL_calf_joint"), friction=True,
-         # 0 is outside the calves' limits [-2.818, -0.888]
-         known_locks=tuple((f"{leg}_calf_joint", -0.888) for leg in ("FR", "RL", "RR"))),
-    Case("ur3", "ur_description/urdf/ur3_robot.urdf", tip="tool0", payload=(1.3, (0.01, -0.02, 0.05),
-         (0.004, 0.0002, -0.0001, 0.005, 0.0003, 0.003)), gravity=(0.0, 9.81 * 0.5, -9.81 * 0.75 ** 0.5)),
+    pytest.param(Case("go1_fl", "go1_description/urdf/go1.urdf", base="trunk", tip="FL_foot",
+                      chain=("FL_hip_joint", "FL_thigh_joint", "FL_calf_joint"), friction=True,
+                      # 0 is outside the calves' limits [-2.818, -0.888]
+                      known_locks=tuple((f"{leg}_calf_joint", -0.888) for leg in ("FR", "RL", "RR"))),
+                 marks=pytest.mark.slow),
+    # six joints: the long case of this file
+    pytest.param(Case("ur3", "ur_description/urdf/ur3_robot.urdf", tip="tool0", payload=(1.3, (0.01, -0.02, 0.05),
+                      (0.004, 0.0002, -0.0001, 0.005, 0.0003, 0.003)), gravity=(0.0, 9.81 * 0.5, -9.81 * 0.75 ** 0.5)),
+                 marks=pytest.mark.slow),
 ]
 
 

@@ -231,12 +231,25 @@ def _derive(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "derive", *args], capture_output=True, text=True, cwd=cwd)
 
 
-def test_every_command_takes_the_same_selection(tmp_path):
+class _Run:
+    """What a command line gave, run in this process (the exit status, stdout, stderr)."""
+
+    def __init__(self, capsys, *args):
+        from derive import cli
+
+        try:
+            self.returncode = cli.main(list(args))
+        except SystemExit as stop:  # --help, and argparse's errors
+            self.returncode = stop.code
+        self.stdout, self.stderr = capsys.readouterr()
+
+
+def test_every_command_takes_the_same_selection(capsys):
     for command in ("show", "fk", "dynamics", "base-parameters", "emit"):
-        run = _derive(command, "--help")
+        run = _Run(capsys, command, "--help")
         for option in ("--base", "--tip", "--lock", "--gravity", "--friction", "--payload"):
             assert option in run.stdout, (command, option)
-    run = _derive("dynamics", "thesis_planar2", "--lock", "J2=0", "--quantity", "M")
+    run = _Run(capsys, "dynamics", "thesis_planar2", "--lock", "J2=0", "--quantity", "M")
     assert run.returncode == 0 and "derive: locked 1 joint: J2=0" in run.stderr, run.stderr
     # one joint left: M is its M11 at theta2 = 0, whose cos(theta2) term became 2 L1 a2 m2
     assert "M1 = Izz1 + Izz2 + L1**2*m2 + 2*L1*a2*m2 + a1**2*m1 + a2**2*m2" in run.stdout, run.stdout
@@ -267,9 +280,9 @@ def test_the_cli_applies_the_selection_and_emits_the_new_arguments(tmp_path):
     (["--friction", "dry"], "invalid choice: 'dry'"),
     (["--base", "link1"], "--base and --tip apply to URDF files only"),
 ])
-def test_bad_selections_exit_2_with_one_line_and_write_nothing(tmp_path, args, message):
+def test_bad_selections_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, args, message):
     out = tmp_path / "out"
-    run = _derive("emit", "siciliano_planar2", "--out", str(out), *args)
+    run = _Run(capsys, "emit", "siciliano_planar2", "--out", str(out), *args)
     assert run.returncode == 2 and message in run.stderr and run.stderr.count("\n") == 1, run.stderr
     assert not out.exists()
 
