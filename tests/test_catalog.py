@@ -110,3 +110,12 @@ def test_derive_quantities_prints_the_registry():
     done = subprocess.run([sys.executable, "-m", "derive", "quantities"], cwd=ROOT, capture_output=True, text=True)
     assert done.returncode == 0 and done.stdout == catalog.markdown_table()
     assert all(f"| `{q.name}` |" in done.stdout for q in catalog.QUANTITIES)
+
+
+def test_every_quantity_says_how_a_chain_with_mimic_joints_maps_it():
+    rules = {q.name: q.coupling for q in catalog.QUANTITIES}
+    assert set(rules.values()) <= {"same", "columns", "rows", "both", "built", "none"}
+    # torques map back by G^T, velocities forward by G: what each output is decides its rule
+    assert rules["tau"] == rules["g"] == rules["regressor"] == "rows"
+    assert rules["M"] == rules["C"] == rules["dtau_dq"] == rules["dtau_dqd"] == "both"
+    assert rules["jacobian"] == rules["jacobian_dot"] == "columns" and rules["fk"] == rules["frames"] == "same"
