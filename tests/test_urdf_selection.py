@@ -282,3 +282,17 @@ def test_the_coupled_arm_against_pinocchio(urdf, tmp_path, rng):
         worst = max(worst, *errors)
     print(f"\n  coupled arm (q3 = q2/2 + 1/10) vs pinocchio (mimic and projected): {worst:.2e}")
     assert worst <= 1e-12, worst
+
+
+def test_a_long_chain_of_mimic_joints_is_refused_quickly(urdf):
+    """2000 fingers, each following the one before: refused at the first that is too deep, fast."""
+    import time
+
+    links = "".join(f'<link name="f{k}"/>' for k in range(2001))
+    joints = "".join(_joint(f"m{k}", "prismatic", "hand", f"f{k}", axis="0 1 0",
+                            extra=f'<mimic joint="m{k - 1}"/>' if k else "") for k in range(2001))
+    text = arm().replace("</robot>", links + joints + "</robot>")
+    start = time.perf_counter()
+    with pytest.raises(ModelError, match="a chain of more than 16 mimic joints"):
+        load_urdf(urdf(text), tip="tcp")
+    assert time.perf_counter() - start < 20

@@ -81,6 +81,7 @@ SNAP_DENOMINATORS = range(1, 13)
 SNAP_ROOTS = (sp.sqrt(2) / 2, sp.sqrt(3) / 2)
 IDENTITY = sp.ImmutableMatrix([1, 0, 0, 0])  # the quaternion of no rotation
 MAX_ELEMENTS = 10_000  # links, and joints: far beyond any robot, and each costs a little SymPy
+MAX_MIMIC_DEPTH = 16  # mimic joints that follow mimic joints: a gripper's linkage has two or three
 
 
 def snapped(value: sp.Rational) -> sp.Expr:
@@ -493,6 +494,8 @@ def _positions(r: _Reader, joints: dict[str, _Joint], on_chain: set[str], below:
                 r.fail(where, "the joint follows itself" if len(cycle) == 1 else
                        f"the mimic joints {listing(cycle, quote=True)} follow each other in a cycle")
             seen.append(leader.name)
+            if len(seen) > MAX_MIMIC_DEPTH:  # each joint walks a bounded way: linear in the file
+                r.fail(where, f"a chain of more than {MAX_MIMIC_DEPTH} mimic joints, each following the next")
             k = leader
         if k.name in values:
             values[name] = multiplier * values[k.name] + offset
