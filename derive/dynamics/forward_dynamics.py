@@ -14,7 +14,7 @@ from derive.dynamics.chain import Chain, prepared
 from derive.dynamics.friction import joint_friction
 from derive.dynamics.mass_matrix import chain_mass_matrix
 from derive.dynamics.newton_euler import CLASSICAL, newton_euler
-from derive.models.model import Model, coupling
+from derive.models.model import Model, coupling, free_joints
 
 # A pivot D_j of L D L^T at or below this fraction of tr M counts as zero.  For an exactly singular
 # M, rounding leaves D_j near n·ε·tr M (1.4e-14 for n = 64), while the pivots of a physical robot
@@ -51,7 +51,7 @@ def forward_dynamics(model: Model, applied, motors: bool = True, program: Progra
     M = chain_mass_matrix(chain, program)
     if follow:
         M, bias = G.T * M * G, G.T * bias
-    names = [j.name for k, j in enumerate(model.joints) if k not in {m.follower for m in model.mimic}]
+    names = [model.joints[k].name for k in free_joints(model)]
     n = len(names)
     keep = program.let if program is not None else (lambda e: e)
     rhs = [keep(sp.sympify(a) - b) for a, b in zip(applied, bias)]

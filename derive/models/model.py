@@ -209,12 +209,18 @@ class Model:
         return dict(self.values)
 
 
+def free_joints(model: Model) -> tuple[int, ...]:
+    """Indices of the joints that follow no other (all of them without mimic joints)."""
+    followers = {m.follower for m in model.mimic}
+    return tuple(k for k in range(model.dof) if k not in followers)
+
+
 def coupling(model: Model) -> tuple[sp.Matrix, dict]:
     """(G, follow) of a chain with mimic joints: q = G q_c + offsets for the independent coordinates
     q_c (:func:`coordinates`), G n × r; ``follow`` maps each follower's q, q̇, q̈ to its leader's
     (m q + o, m q̇, m q̈).  Torques map back as τ_c = Gᵀ τ (virtual work), the mass matrix as Gᵀ M G,
     a Jacobian as J G.  Without mimic joints G is the identity and ``follow`` empty."""
-    free = [k for k in range(model.dof) if k not in {m.follower for m in model.mimic}]
+    free = free_joints(model)
     G = sp.zeros(model.dof, len(free))
     for c, k in enumerate(free):
         G[k, c] = 1
@@ -229,8 +235,7 @@ def coupling(model: Model) -> tuple[sp.Matrix, dict]:
 
 def coordinates(model: Model) -> tuple[tuple[sp.Symbol, ...], tuple[sp.Symbol, ...], tuple[sp.Symbol, ...]]:
     """q, q̇, q̈ of the joints that follow no other: the inputs of the model's functions."""
-    followers = {m.follower for m in model.mimic}
-    joints = [j for k, j in enumerate(model.joints) if k not in followers]
+    joints = [model.joints[k] for k in free_joints(model)]
     return tuple(j.q for j in joints), tuple(j.qd for j in joints), tuple(j.qdd for j in joints)
 
 

@@ -176,12 +176,16 @@ def lock_joints(model: Model, values: dict[str, sp.Expr]) -> Model:
     return dataclasses.replace(model, joints=tuple(joints), tool=Matrix(tool))
 
 
+def _with_input(model: Model, name: str, symbols: tuple[sp.Symbol, ...]) -> tuple:
+    """``model.inputs`` with the argument array ``name`` (last, replacing one of that name)."""
+    return tuple((n, s) for n, s in model.inputs if n != name) + ((name, symbols),)
+
+
 def with_gravity(model: Model, gravity) -> Model:
     """Gravity (m/s², base frame): three expressions, or ``"symbolic"``: the argument array ``g0``."""
     if gravity == "symbolic":
         symbols = tuple(sp.Dummy(name, real=True) for name in GRAVITY_NAMES)
-        inputs = tuple((n, s) for n, s in model.inputs if n != "g0") + (("g0", symbols),)
-        return dataclasses.replace(model, gravity=Matrix(symbols), inputs=inputs)
+        return dataclasses.replace(model, gravity=Matrix(symbols), inputs=_with_input(model, "g0", symbols))
     values = [sp.sympify(v) for v in gravity]
     if len(values) != 3:
         raise SelectionError(f"--gravity: expected three numbers gx,gy,gz, got {len(values)}")
@@ -204,7 +208,7 @@ def with_payload(model: Model, payload: Payload | str) -> Model:
         s = tuple(sp.Dummy(name, real=True) for name in PAYLOAD_NAMES)
         XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M = s
         body = Link("payload", M, Matrix([MX, MY, MZ]), Matrix([[XX, XY, XZ], [XY, YY, YZ], [XZ, YZ, ZZ]]))
-        inputs = tuple((n, v) for n, v in model.inputs if n != "payload") + (("payload", s),)
+        inputs = _with_input(model, "payload", s)
     else:
         body = Link.from_com("payload", payload.mass, payload.com, payload.inertia)
         inputs = model.inputs
@@ -307,9 +311,3 @@ def parse_payload(text: str) -> Payload | str:
         raise SelectionError(f"--payload I: {inertia.tolist()} is no inertia of a real body (positive semi-definite, "
                              "principal moments with I1 + I2 >= I3)")
     return Payload(mass, Matrix(com), Matrix(inertia))
-
-
-def parse_friction(text: str) -> str:
-    if text not in FRICTION_CHOICES:
-        raise SelectionError(f"--friction: {shown(text)} is none of {', '.join(FRICTION_CHOICES)}")
-    return text

@@ -135,9 +135,14 @@ class _Joint:
         return self.type == "fixed" or self.value is not None
 
     @property
+    def spun(self) -> bool:
+        """Locked at a turn: a revolute joint held at a value other than 0."""
+        return self.value is not None and self.value != 0 and MOVING[self.type] == "revolute"
+
+    @property
     def turns(self) -> bool:
         """Whether its rigid transform rotates."""
-        return any(self.rpy) or (self.value is not None and self.value != 0 and MOVING[self.type] == "revolute")
+        return any(self.rpy) or self.spun
 
     # Built only for the joints that are used (a file may hold thousands), once each.
     @cached_property
@@ -165,7 +170,7 @@ class _Joint:
         q = IDENTITY if not any(self.rpy) else \
             quat.qmul(quat.qmul(quat.from_axis_angle((0, 0, 1), yaw), quat.from_axis_angle((0, 1, 0), pitch)),
                       quat.from_axis_angle((1, 0, 0), roll))
-        if self.turns and self.value is not None and MOVING[self.type] == "revolute":
+        if self.spun:
             turn = quat.from_axis_angle(list(self.axis), self.value)
             q = turn if q is IDENTITY else quat.qmul(q, turn)
         return q
@@ -394,7 +399,7 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
         link = by_child[link].parent
     chain.reverse()
     on_chain = {j.name for j in chain}
-    below = _subtree(base, children)
+    below = set(_subtree(base, children))
     values, coupled = _positions(r, {j.name: j for j in joints}, on_chain, below, dict(lock or {}))
     rigid = {name: dataclasses.replace(j, value=values[name]) if name in values else j
              for name, j in ((j.name, j) for j in joints)}
@@ -510,23 +515,19 @@ def _positions(r: _Reader, joints: dict[str, _Joint], on_chain: set[str], below:
     return values, coupled
 
 
-def _subtree(link: str, children: dict[str, list[_Joint]]) -> set[str]:
-    """The links below ``link``, and it."""
-    out, stack = set(), [link]
+def _subtree(link: str, children: dict[str, list[_Joint]]) -> list[str]:
+    """``link`` and the links below it, parents before children."""
+    out, stack = [], [link]
     while stack:
         name = stack.pop()
-        out.add(name)
+        out.append(name)
         stack.extend(j.child for j in children.get(name, []))
     return out
 
 
 def _default_tip(r: _Reader, base: str, children: dict[str, list[_Joint]]) -> str:
     """The leaf that fixed joints lead to from the last moving link (see the module docstring)."""
-    order, stack = [], [base]  # the subtree, parents before children
-    while stack:
-        link = stack.pop()
-        order.append(link)
-        stack.extend(j.child for j in children.get(link, []))
+    order = _subtree(base, children)
     moving_below: dict[str, bool] = {}
     for link in reversed(order):  # children before parents
         moving_below[link] = any(j.moving or moving_below[j.child] for j in children.get(link, []))
