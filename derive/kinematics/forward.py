@@ -33,7 +33,7 @@ from derive.algebra import geometry as g
 from derive.algebra import quaternion as quat
 from derive.algebra.exact import compose, fold_constants, tree_size
 from derive.algebra.program import Program
-from derive.models.model import Joint, Model
+from derive.models.model import Joint, Model, serial
 from derive.models.urdf import UrdfChain
 
 __all__ = ["structured", "joint_motion", "local_transforms", "Kl", "fk", "base_transforms", "Ke", "home_pose",
@@ -105,8 +105,8 @@ def joint_motion(joint: Joint) -> sp.Matrix:
 
 
 def local_transforms(model: Model) -> list[sp.Matrix]:
-    """A_j = T_{j−1,j}(q_j) = [R_home, t; 0 1] · motion_j (thesis 3.1.3's A1…A6)."""
-    return [sp.Matrix(j.local.home) * joint_motion(j) for j in model.joints]
+    """A_j = T_{j−1,j}(q_j) = [R_home, t; 0 1] · motion_j (thesis 3.1.3's A1…A6); serial chains only."""
+    return [sp.Matrix(j.local.home) * joint_motion(j) for j in serial(model, "a product along the chain").joints]
 
 
 def frames(model: Model, program: Program | None = None) -> list[sp.Matrix]:
@@ -137,7 +137,7 @@ def home_pose(model: Model) -> sp.Matrix:
 def base_transforms(model: Model) -> list[sp.Matrix]:
     """A_j of thesis 3.1.2: [R(θ, v), (I − R) t; 0 1], or [I, v q; 0 1] for a slider."""
     out = []
-    for j in model.joints:
+    for j in serial(model, "the product of conjugations").joints:
         v, t = sp.Matrix(j.base.axis), sp.Matrix(j.base.point)
         if j.revolute:
             R = g.rot(v, j.q)

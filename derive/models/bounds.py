@@ -120,3 +120,20 @@ def positive_semidefinite(A: sp.Matrix) -> bool:
             if negative:
                 return False
     return True
+
+
+def positive_semidefinite_numeric(A: sp.Matrix, digits: int = 40) -> bool:
+    """The same test on the entries rounded to ``digits`` significant digits, with a tolerance of
+    10^(5 − digits) times the matrix's scale per factor of a minor: for matrices whose exact
+    entries are large algebraic numbers (bodies merged through rotations), whose exact minors
+    cost minutes."""
+    n = A.rows
+    B = [[sp.Float(sp.N(A[i, k], digits), digits) for k in range(n)] for i in range(n)]
+    scale = max([abs(x) for row in B for x in row] + [sp.Float(1e-300)])
+    tolerance = sp.Float(10) ** (5 - digits)
+    for size in range(1, n + 1):
+        for rows in combinations(range(n), size):
+            minor = sp.Matrix([[B[i][k] for k in rows] for i in rows]).det(method="berkowitz")
+            if minor < -tolerance * scale ** size:
+                return False
+    return True

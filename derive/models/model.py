@@ -164,6 +164,60 @@ class Mimic:
     offset: sp.Expr
 
 
+ROOT_JOINTS = ("fixed", "free", "planar")
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A named frame of a tree (a URDF link): fixed to the body of joint ``joint`` (0-based; −1: the root
+    link's body) at ``pose``, its pose in that joint's frame (4×4)."""
+
+    name: str
+    joint: int
+    pose: Matrix
+
+
+@dataclass(frozen=True)
+class Root:
+    """How the root link of a tree moves in the world (Pinocchio's layout, docs/trees.md).
+
+    ``kind``: ``fixed`` (the root link is the world frame), ``free`` (``JointModelFreeFlyer``:
+    q = (x, y, z, qx, qy, qz, qw), v = (vx, vy, vz, wx, wy, wz) in the root frame) or ``planar``
+    (``JointModelPlanar``: q = (x, y, cos θ, sin θ), v = (vx, vy, wz)); ``q``, ``v``, ``a``: its
+    symbols (Dummies: no model symbol is ever one of them); ``link``: the body of the root link
+    (its inertia moves with a floating root, and counts in the centre of mass)."""
+
+    kind: str = "fixed"
+    q: tuple[sp.Symbol, ...] = ()
+    v: tuple[sp.Symbol, ...] = ()
+    a: tuple[sp.Symbol, ...] = ()
+    link: "Link | None" = None
+
+    @property
+    def nq(self) -> int:
+        return len(self.q)
+
+    @property
+    def nv(self) -> int:
+        return len(self.v)
+
+
+ROOT_NAMES = {
+    "fixed": ((), (), ()),
+    "free": (("x", "y", "z", "qx", "qy", "qz", "qw"), ("vx", "vy", "vz", "wx", "wy", "wz"),
+             ("ax", "ay", "az", "dwx", "dwy", "dwz")),
+    "planar": (("x", "y", "c", "s"), ("vx", "vy", "wz"), ("ax", "ay", "dwz")),
+}
+
+
+def root(kind: str, link: "Link | None" = None) -> Root:
+    """A :class:`Root` of ``kind`` with fresh symbols ``base_x`` … (Dummies)."""
+    if kind not in ROOT_JOINTS:
+        raise ValueError(f"root joint {kind!r}: expected one of {', '.join(ROOT_JOINTS)}")
+    q, v, a = (tuple(sp.Dummy(f"base_{n}", real=True) for n in names) for names in ROOT_NAMES[kind])
+    return Root(kind, q, v, a, link)
+
+
 @dataclass(frozen=True)
 class Model:
     """A serial chain, frozen: joints in order from the base, the symbolic parameters and their named
@@ -188,6 +242,14 @@ class Model:
     friction: tuple[str, ...] = ()
     inputs: tuple[tuple[str, tuple[sp.Symbol, ...]], ...] = ()
     mimic: tuple[Mimic, ...] = ()
+    parents: tuple[int, ...] = ()  # empty for a serial chain
+    root: Root = field(default_factory=Root)
+    frames: tuple[Frame, ...] = ()
+
+    @property
+    def is_tree(self) -> bool:
+        """Whether the model is a tree or has a moving root (the tree derivations, :mod:`derive.dynamics.tree`)."""
+        return bool(self.parents) or self.root.kind != "fixed"
 
     @property
     def dof(self) -> int:
@@ -207,6 +269,19 @@ class Model:
 
     def value_map(self) -> dict[sp.Symbol, sp.Expr]:
         return dict(self.values)
+
+
+def serial(model: Model, what: str = "this derivation") -> Model:
+    """``model``, refused when it is a tree (see :attr:`Model.is_tree`): for the serial-chain derivations."""
+    if model.is_tree:
+        raise ValueError(f"{model.id}: {what} is for serial chains on a fixed base; this model is a tree "
+                         f"(root joint {model.root.kind})")
+    return model
+
+
+def tree_parents(model: Model) -> tuple[int, ...]:
+    """The parent joint of each joint (−1: the root), for a tree or a serial chain alike."""
+    return model.parents or tuple(range(-1, model.dof - 1))
 
 
 def free_joints(model: Model) -> tuple[int, ...]:

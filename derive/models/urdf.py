@@ -328,7 +328,9 @@ class _Reader:
         return _Joint(name, jtype, parent.get("link"), child.get("link"), *self.pose(element.find("origin"), where),
                       axis, **extra)
 
-    def inertial(self, element, where: str) -> _Inertial | None:
+    def inertial(self, element, where: str, triangle: bool = True) -> _Inertial | None:
+        """The <inertial> of a link (None without one); ``triangle=False`` leaves the triangle
+        inequality to the caller, who checks the body the link is merged into."""
         inertial = element.find("inertial")
         if inertial is None:
             return None
@@ -344,7 +346,7 @@ class _Reader:
                              [v["ixz"], v["iyz"], v["izz"]]])
         if not positive_semidefinite(inertia):
             self.fail(f"{where}.inertia", f"inertia tensor {inertia.tolist()} is not positive semi-definite")
-        if not positive_semidefinite(inertia.trace() / 2 * sp.eye(3) - inertia):
+        if triangle and not positive_semidefinite(inertia.trace() / 2 * sp.eye(3) - inertia):
             self.fail(f"{where}.inertia", f"principal moments of {inertia.tolist()} violate the triangle "
                       "inequality (a real body has I1 + I2 >= I3)")
         return _Inertial(mass, self.origin(inertial.find("origin"), where), inertia)
