@@ -29,14 +29,19 @@ from derive import dynamics as dyn
 from derive import kinematics as kin
 from derive.algebra.program import Program
 from derive.codegen.ir import Function, Input, Output
+from derive.codegen.names import labelled
 from derive.dynamics.base_parameters import BaseParameters, base_parameters, base_regressor
 from derive.dynamics.chain import Chain
 from derive.dynamics.derivatives import dtau_dq, dtau_dqd
+from derive.dynamics import tree as dt
 from derive.dynamics.regressor import regressor
+from derive.dynamics.tree import Tree
 from derive.kinematics.derivatives import jacobian_dot
+from derive.kinematics import tree as tk
 from derive.kinematics.ik import BRANCHES, planar_ik, planar_ik_motion
 from derive.models.loader import load
-from derive.models.model import Model, coordinates, coupling, inertial_symbols, numeric, symbolic_inertia
+from derive.models.model import (Model, coordinates, coupling, free_joints, inertial_symbols, numeric, symbolic_inertia,
+                                 tree_coupling)
 
 Matrix = sp.ImmutableMatrix
 TARGETS = ("c", "octave", "casadi")
@@ -67,6 +72,31 @@ class Workspace:
         reduced.assignments.extend((s, e.xreplace(follow)) for s, e in work.assignments)
         return base_parameters(self.model, derived=(coupled_matrix("rows", self.model, Y), pi, reduced),
                                method="numeric")
+
+    @cached_property
+    def tree(self) -> Tree:
+        """What every recursion of a tree model shares (:mod:`derive.dynamics.tree`)."""
+        return Tree.of(self.model)
+
+    def state(self) -> dict[str, tuple[str, tuple[sp.Symbol, ...]]]:
+        """A tree's state arrays: "q", "v", "a" -> (name in code, symbols).  A moving root puts its
+        coordinates first and names them ``q``, ``v``, ``a`` (Pinocchio's); on a fixed root they are
+        ``q``, ``qd``, ``qdd``, as on chains.  Mimic joints are in none of them."""
+        q, qd, qdd = coordinates(self.model)
+        r = self.model.root
+        if r.kind == "fixed":
+            return {"q": ("q", q), "v": ("qd", qd), "a": ("qdd", qdd)}
+        return {"q": ("q", r.q + q), "v": ("v", r.v + qd), "a": ("a", r.a + qdd)}
+
+    def tree_inputs(self, *groups: str) -> tuple[Input, ...]:
+        """The argument arrays of a tree function: state arrays among "q", "v", "a", then g0 where
+        the model has it, then p."""
+        state = self.state()
+        out = [Input(*state[g]) for g in groups if g in state]
+        out += [Input(name, tuple(symbols)) for name, symbols in self.model.inputs if name in groups]
+        if self.model.parameters:
+            out.append(Input("p", tuple(self.model.parameters)))
+        return tuple(out)
 
     @cached_property
     def chain(self) -> Chain:
@@ -107,7 +137,7 @@ class Quantity:
     summary: str
     arguments: tuple[str, ...]
     outputs: tuple[tuple[str, str], ...]
-    build: Callable[[Workspace], list[Function]]
+    build: Callable[[Workspace], list[Function]] | None  # None: for trees only
     offered: bool = False
     default: bool = False
     targets: tuple[str, ...] = TARGETS
@@ -117,10 +147,21 @@ class Quantity:
     # "same" (the followers' values put in), "columns" (X G), "rows" (Gᵀ X), "both" (Gᵀ X G),
     # "built" (the build does it), "none" (the quantity is not offered for such chains)
     coupling: str = "same"
+    # the build for tree models (None: not offered for trees), its outputs' shapes (in nv, the
+    # generalised velocities, and f, the frames), and whether ``derive emit`` emits it by default there
+    tree: Callable[[Workspace], list[Function]] | None = None
+    tree_outputs: tuple[tuple[str, str], ...] = ()
+    tree_default: bool = False
+    tree_coupling: str = "same"
 
     @property
     def reported(self) -> str:
         return self.reported_as or self.name
+
+    @property
+    def chains(self) -> bool:
+        """Whether it is offered for serial chains (a tree-only quantity is not)."""
+        return self.build is not None
 
 
 # --- kinematics ------------------------------------------------------------------------------
@@ -300,6 +341,136 @@ def _joint_forces(ws: Workspace) -> list[Function]:
                      (Output("f", Matrix(value)),))]
 
 
+# --- trees -----------------------------------------------------------------------------------
+
+
+def _tree_doc(ws: Workspace) -> str:
+    """What every tree function's header says of the tree: its root and its coordinates."""
+    m = ws.model
+    r = m.root
+    text = {"fixed": "Tree on a fixed root (the root link is the world frame).",
+            "free": "Tree on a free-flyer root (Pinocchio's JointModelFreeFlyer): q = (x, y, z, qx, qy, qz, qw, "
+                    "joints), the root position in the world and its unit quaternion; v = (vx, vy, vz, wx, wy, wz, "
+                    "joint rates), the root's linear and angular velocity in the root frame.",
+            "planar": "Tree on a planar root (Pinocchio's JointModelPlanar): q = (x, y, cos theta, sin theta, "
+                      "joints), v = (vx, vy, wz, joint rates) in the root frame."}[r.kind]
+    return f"{text} Gravity in the world frame."
+
+
+def _frame_outputs(ws: Workspace, prefix: str, matrices) -> tuple[Output, ...]:
+    taken = [i.name for i in ws.tree_inputs("q", "v", "a", "g0")] + ["p"]
+    names = labelled(prefix, [f.name for f in ws.model.frames], taken)
+    return tuple(Output(n, Matrix(M)) for n, M in zip(names, matrices))
+
+
+def _tree_fk(ws: Workspace) -> list[Function]:
+    program = Program()
+    T = tk.frame_transforms(ws.model, program)
+    doc = (f"Forward kinematics of a tree: the pose T (4 x 4, world frame) of each frame, one output per frame "
+           f"(T_<link>, in the order of the manifest's frames). {_tree_doc(ws)}")
+    return [Function(ws.name("fk"), ws.model.id, "fk", doc, ws.tree_inputs("q"), _frame_outputs(ws, "T_", T),
+                     tuple(program.assignments))]
+
+
+def _tree_jacobian(ws: Workspace) -> list[Function]:
+    program = Program()
+    J = tk.frame_jacobians(ws.model, program)
+    doc = ("Frame Jacobians of a tree, one output per frame (J_<link>, 6 x nv): rows (wx, wy, wz, vx, vy, vz), the "
+           "frame's angular velocity and the velocity of its origin in world axes (Pinocchio's LOCAL_WORLD_ALIGNED, "
+           f"angular rows first), columns the generalised velocities v, the root's included. {_tree_doc(ws)}")
+    return [Function(ws.name("jacobian"), ws.model.id, "jacobian", doc, ws.tree_inputs("q"),
+                     _frame_outputs(ws, "J_", J), tuple(program.assignments))]
+
+
+def _tree_recorded(quantity: str, value, groups: tuple[str, ...], output: str, doc: str, frictional=False):
+    def build(ws: Workspace) -> list[Function]:
+        program = Program()
+        matrix = value(ws.tree, program=program)
+        text = f"{doc} {_tree_doc(ws)}" + (friction_note(ws.model) if frictional else "")
+        return [Function(ws.name(quantity), ws.model.id, quantity, text, ws.tree_inputs(*groups),
+                         (Output(output, Matrix(matrix)),), tuple(program.assignments))]
+    return build
+
+
+_ROOT_ROWS = (" The first rows (6 for a free flyer: force, then torque; 3 for a planar root: fx, fy, nz) are the "
+              "wrench on the root in the root frame.")
+_tree_tau = _tree_recorded("tau", dt.inverse_dynamics, ("q", "v", "a", "g0"), "tau",
+                           "Inverse dynamics of a tree, tau(q, v, a), nv x 1, by recursive Newton-Euler (RNEA)."
+                           + _ROOT_ROWS, True)
+_tree_M = _tree_recorded("M", dt.mass_matrix, ("q",), "M",
+                         "Mass matrix M(q) of a tree, nv x nv, by the composite-rigid-body algorithm: entries between "
+                         "joints on different branches are exact zeros.")
+_tree_nle = _tree_recorded("nle", dt.nonlinear_effects, ("q", "v", "g0"), "nle",
+                           "Nonlinear effects nle(q, v) = C(q, v) v + g(q) = tau(q, v, 0) of a tree, nv x 1 "
+                           "(Pinocchio's nonLinearEffects)." + _ROOT_ROWS)
+_tree_g = _tree_recorded("g", dt.generalized_gravity, ("q", "g0"), "g",
+                         "Generalised gravity g(q) = tau(q, 0, 0) of a tree, nv x 1." + _ROOT_ROWS)
+_tree_com = _tree_recorded("com", dt.com, ("q",), "com",
+                           "Centre of mass of a tree, 3 x 1, in the world frame (a fixed root's own body is the "
+                           "world's and does not count, as in Pinocchio).")
+_tree_jacobian_com = _tree_recorded("jacobian_com", dt.com_jacobian, ("q",), "Jcom",
+                                    "Jacobian of the centre of mass of a tree, 3 x nv, world axes: com velocity = "
+                                    "Jcom v.")
+_tree_centroidal = _tree_recorded("centroidal", dt.centroidal_map, ("q",), "Ag",
+                                  "Centroidal momentum matrix Ag(q) of a tree, 6 x nv: Ag v is the linear momentum, "
+                                  "then the angular momentum about the centre of mass, in world axes (Pinocchio's "
+                                  "computeCentroidalMap).")
+
+
+def _tree_qdd(ws: Workspace) -> list[Function]:
+    model, tree = ws.model, ws.tree
+    n_c = len(ws.state()["v"][1])
+    applied = tuple(sp.Dummy(f"tau{i + 1}", real=True) for i in range(n_c))
+    program = Program()
+    if model.mimic:  # the independent coordinates: M_c = G^T M G, h_c = G^T h, a dense factorisation
+        G, follow = tree_coupling(model)
+        bias = dt.inverse_dynamics(tree, a=[0] * tree.nv, program=program)
+        M = dt.mass_matrix(tree, program)
+        # the followers' values put in: no later value can equal one that still names a follower
+        program.assignments[:] = [(s, e.xreplace(follow)) for s, e in program.assignments]
+        bias, M = G.T * bias.xreplace(follow), G.T * M.xreplace(follow) * G
+        rhs = [program.let(t - b) for t, b in zip(applied, bias)]
+        free = set(free_joints(model))
+        names = [n for k, n in enumerate(dt.dof_names(model)) if k < tree.nr or k - tree.nr in free]
+        value, checks = dt.ltdl_solve(M.applyfunc(program.let), rhs, list(range(-1, n_c - 1)), names, program)
+    else:
+        value, checks = dt.forward_dynamics(tree, applied, program)
+    doc = ("Forward dynamics of a tree, qdd = M(q)^-1 (tau - nle(q, v)), nv x 1, by the L^T D L factorisation of M "
+           "that the tree allows without fill-in (Featherstone's LTDL). Where pivot j is not above "
+           f"{float(dyn.SINGULAR_PIVOT):g} tr M there is no result: C returns j, Octave raises an error, CasADi "
+           f"gives NaN. {_tree_doc(ws)}" + friction_note(model))
+    state = ws.state()
+    inputs = ((Input(*state["q"]), Input(*state["v"]), Input("tau", applied))
+              + tuple(i for i in ws.tree_inputs("g0") if i.name == "g0")
+              + ((Input("p", tuple(model.parameters)),) if model.parameters else ()))
+    fn = Function(ws.name("qdd"), model.id, "qdd", doc, inputs, (Output("qdd", Matrix(value)),),
+                  tuple(program.assignments), checks=checks)
+    return [fn]
+
+
+def tree_coupled(fn: Function, rule: str, ws: Workspace) -> Function:
+    """A tree Function with the mimic followers' coordinates no longer inputs (see :func:`coupled`)."""
+    model = ws.model
+    G, follow = tree_coupling(model)
+    state = {name: symbols for name, symbols in ws.state().values()}
+    inputs = tuple(Input(i.name, state.get(i.name, i.symbols)) for i in fn.inputs)
+
+    def mapped(M):
+        M = sp.Matrix(M).xreplace(follow)
+        if rule in ("rows", "both"):
+            M = G.T * M
+        if rule in ("columns", "both"):
+            M = M * G
+        return Matrix(M)
+
+    follows = "; ".join(f"{model.joints[m.follower].name} follows {model.joints[m.leader].name}" for m in model.mimic)
+    return dataclasses.replace(
+        fn, doc=f"{fn.doc} Mimic joints, no inputs: {follows}.", inputs=inputs,
+        assignments=tuple((s, e.xreplace(follow)) for s, e in fn.assignments),
+        outputs=tuple(Output(o.name, mapped(o.matrix)) for o in fn.outputs),
+        checks=tuple((e.xreplace(follow), m) for e, m in fn.checks))
+
+
 QUANTITIES: tuple[Quantity, ...] = (
     Quantity("Ke", "kinematics", "pose of the last frame by base-frame conjugations (thesis 3.1.2)",
              ("q", "p"), (("T", "4 x 4"),), _conjugation),
@@ -308,11 +479,14 @@ QUANTITIES: tuple[Quantity, ...] = (
     Quantity("Kq", "kinematics", "tool point and rotation quaternion by the quaternion chain (thesis 3.1.4)",
              ("q", "p", "x"), (("point", "3 x 1"), ("quaternion", "4 x 1")), _quaternion_chain),
     Quantity("fk", "kinematics", "pose of the tool frame in the base frame",
-             ("q", "p"), (("T", "4 x 4"),), _forward_kinematics, offered=True, default=True),
+             ("q", "p"), (("T", "4 x 4"),), _forward_kinematics, offered=True, default=True,
+             tree=_tree_fk, tree_outputs=(("T_<frame>", "4 x 4 per frame"),), tree_default=True),
     Quantity("frames", "kinematics", "pose of every joint frame in the base frame, stacked",
              ("q", "p"), (("T", "4n x 4"),), _frames, offered=True),
     Quantity("jacobian", "kinematics", "geometric Jacobian, rows (ω, tool-point velocity), base frame",
-             ("q", "p"), (("J", "6 x n"),), _jacobian, offered=True, default=True, coupling="columns"),
+             ("q", "p"), (("J", "6 x n"),), _jacobian, offered=True, default=True, coupling="columns",
+             tree=_tree_jacobian, tree_outputs=(("J_<frame>", "6 x nv per frame"),), tree_default=True,
+             tree_coupling="columns"),
     Quantity("jacobian_dot", "kinematics", "time derivative of the geometric Jacobian",
              ("q", "qd", "p"), (("Jdot", "6 x n"),), _jacobian_dot, offered=True, coupling="columns"),
     Quantity("ik", "ik", "planar two-link inverse kinematics, one function per elbow branch (thesis 3.3)",
@@ -322,19 +496,33 @@ QUANTITIES: tuple[Quantity, ...] = (
              reported_as="ik", coupling="none"),
     Quantity("tau", "dynamics", "inverse dynamics by recursive Newton-Euler (thesis 2.3.2)",
              ("q", "qd", "qdd", "g0", "payload", "p"), (("tau", "n x 1"),), _inverse_dynamics, offered=True, default=True, value=dyn.tau,
-             coupling="rows"),
+             coupling="rows", tree=_tree_tau, tree_outputs=(("tau", "nv x 1"),), tree_default=True, tree_coupling="rows"),
     Quantity("forces", "dynamics", "planar joint forces (f_ix, f_iy) of link i-1 on link i, frame i",
              ("q", "qd", "qdd", "g0", "payload", "p"), (("f", "2n x 1"),), _joint_forces),
     Quantity("M", "dynamics", "joint-space mass matrix", ("q", "payload", "p"), (("M", "n x n"),), _mass_matrix,
-             offered=True, default=True, value=dyn.mass_matrix, coupling="both"),
+             offered=True, default=True, value=dyn.mass_matrix, coupling="both",
+             tree=_tree_M, tree_outputs=(("M", "nv x nv"),), tree_default=True, tree_coupling="both"),
     Quantity("C", "dynamics", "Coriolis matrix of the Christoffel symbols (Mdot - 2C skew)",
              ("q", "qd", "payload", "p"), (("C", "n x n"),), _coriolis, offered=True, default=True, value=dyn.coriolis_matrix,
              coupling="both"),
     Quantity("g", "dynamics", "gravity torques g(q) = tau(q, 0, 0)", ("q", "g0", "payload", "p"), (("g", "n x 1"),), _gravity,
-             offered=True, default=True, value=dyn.gravity_vector, coupling="rows"),
+             offered=True, default=True, value=dyn.gravity_vector, coupling="rows",
+             tree=_tree_g, tree_outputs=(("g", "nv x 1"),), tree_default=True, tree_coupling="rows"),
     Quantity("qdd", "dynamics", "forward dynamics by an L D L^T solve of M; C returns the failing pivot",
              ("q", "qd", "tau", "g0", "payload", "p"), (("qdd", "n x 1"),), _forward_dynamics, offered=True, default=True,
-             coupling="built"),
+             coupling="built", tree=_tree_qdd, tree_outputs=(("qdd", "nv x 1"),), tree_default=True,
+             tree_coupling="built"),
+    Quantity("nle", "dynamics", "nonlinear effects C(q, v) v + g(q) = tau(q, v, 0) (trees)", ("q", "v", "g0", "p"),
+             (), None, offered=True, tree=_tree_nle, tree_outputs=(("nle", "nv x 1"),), tree_default=True,
+             tree_coupling="rows"),
+    Quantity("com", "kinematics", "centre of mass in the world frame (trees)", ("q", "p"), (), None, offered=True,
+             tree=_tree_com, tree_outputs=(("com", "3 x 1"),), tree_default=True),
+    Quantity("jacobian_com", "kinematics", "Jacobian of the centre of mass, world axes (trees)", ("q", "p"), (),
+             None, offered=True, tree=_tree_jacobian_com, tree_outputs=(("Jcom", "3 x nv"),), tree_default=True,
+             tree_coupling="columns"),
+    Quantity("centroidal", "dynamics", "centroidal momentum matrix Ag: linear, then angular momentum at the "
+             "centre of mass (trees)", ("q", "p"), (), None, offered=True, tree=_tree_centroidal,
+             tree_outputs=(("Ag", "6 x nv"),), tree_default=True, tree_coupling="columns"),
     Quantity("regressor", "dynamics", "dynamic regressor: tau = Y pi, pi the standard inertial parameters",
              ("q", "qd", "qdd", "g0", "p"), (("Y", "n x 10n+2m+f"),), _regressor, offered=True, coupling="rows"),
     Quantity("base_regressor", "dynamics", "base regressor: tau = Yb beta, beta the base parameters",
@@ -347,20 +535,42 @@ QUANTITIES: tuple[Quantity, ...] = (
 REGISTRY: dict[str, Quantity] = {q.name: q for q in QUANTITIES}
 OFFERED = tuple(q.name for q in QUANTITIES if q.offered)
 DEFAULT = tuple(q.name for q in QUANTITIES if q.default)
+TREE_OFFERED = tuple(q.name for q in QUANTITIES if q.offered and q.tree is not None)
+TREE_DEFAULT = tuple(q.name for q in QUANTITIES if q.tree_default)
 
 
 def functions_of(ws: Workspace, quantities) -> list[Function]:
     """The Functions of ``quantities`` (registry names) for one workspace, in the order given; for a
-    chain with mimic joints, in its independent coordinates (:func:`coupled`)."""
+    chain with mimic joints, in its independent coordinates (:func:`coupled`).  A tree model (see
+    :attr:`Model.is_tree`) takes each quantity's tree build."""
+    model = ws.model
     out = []
     for name in quantities:
         quantity = REGISTRY[name]
-        if ws.model.mimic and quantity.coupling == "none":
-            raise ValueError(f"{ws.model.id}: {name} is not offered for chains with mimic joints")
-        for fn in quantity.build(ws):
-            out.append(coupled(fn, quantity.coupling, ws.model) if ws.model.mimic and quantity.coupling != "built"
-                       else fn)
+        if model.is_tree:
+            if quantity.tree is None:
+                raise ValueError(f"{model.id}: {name} is for serial chains; trees offer {', '.join(TREE_OFFERED)}")
+            built = [tree_coupled(fn, quantity.tree_coupling, ws) if model.mimic and quantity.tree_coupling != "built"
+                     else fn for fn in quantity.tree(ws)]
+        else:
+            if quantity.build is None:
+                raise ValueError(f"{model.id}: {name} is for trees (a URDF tree, --base-joint free or planar, or "
+                                 "--frames); serial chains offer the others")
+            if model.mimic and quantity.coupling == "none":
+                raise ValueError(f"{model.id}: {name} is not offered for chains with mimic joints")
+            built = [coupled(fn, quantity.coupling, model) if model.mimic and quantity.coupling != "built" else fn
+                     for fn in quantity.build(ws)]
+        out += [_sized(fn, ws) for fn in built]
     return out
+
+
+def _sized(fn: Function, ws: Workspace) -> Function:
+    """``fn`` with the manifest's joints (q order), nq, nv and, for per-frame outputs, the frames."""
+    model = ws.model
+    joints = tuple(model.joints[k].name for k in free_joints(model))
+    nq, nv = model.root.nq + len(joints), model.root.nv + len(joints)
+    frames = tuple(f.name for f in model.frames) if model.is_tree and fn.quantity in ("fk", "jacobian") else ()
+    return dataclasses.replace(fn, joints=joints, nq=nq, nv=nv, frames=frames)
 
 
 def coupled_matrix(rule: str, model: Model, matrix: sp.Matrix) -> sp.Matrix:

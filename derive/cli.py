@@ -25,8 +25,9 @@ from derive.codegen.printers.base import UnprintableError
 from derive.models.bounds import ID_PATTERN, is_identifier
 from derive.models.loader import available_models, load
 from derive.models.model import Model, ModelError, coupling, numeric
-from derive.models.selection import (FRICTION_CHOICES, Selection, SelectionError, parse_gravity, parse_lock,
-                                     parse_payload, select, split_top_level)
+from derive.models.model import ROOT_JOINTS
+from derive.models.selection import (FRICTION_CHOICES, Selection, SelectionError, parse_frames, parse_gravity,
+                                     parse_lock, parse_payload, select, split_top_level)
 from derive.models.urdf import SNAP
 from derive.reports.notation import matrix_entries, step_entries, thesis_text
 
@@ -70,6 +71,13 @@ def _parser() -> argparse.ArgumentParser:
     selection.add_argument("--payload", metavar="symbolic|m=M,c=X,Y,Z,I=...",
                            help="a payload fixed to the tool frame: its ten inertial parameters as an argument, or "
                            "numbers (I about the centre of mass: ixx,ixy,ixz,iyy,iyz,izz)")
+    selection.add_argument("--base-joint", choices=ROOT_JOINTS, default="fixed",
+                           help="how the root link moves: fixed (default), free (a free flyer, Pinocchio's layout: "
+                           "q = (x, y, z, qx, qy, qz, qw, joints), v = (v, w in the root frame, joint rates)) or planar; "
+                           "free and planar take the whole tree")
+    selection.add_argument("--frames", metavar="LINK,...",
+                           help="a tree's frames: the links whose pose and Jacobian fk and jacobian give (default: "
+                           "every leaf link); takes the whole tree")
     sub.add_parser("models", help="list the shipped models")
     sub.add_parser("quantities", help="list the quantities derive can emit: arguments, outputs and their shapes")
     show = sub.add_parser("show", parents=[selection],
@@ -97,8 +105,9 @@ def _parser() -> argparse.ArgumentParser:
     em.add_argument("robot", help="a .urdf file, a model .toml file, or a shipped model id")
     em.add_argument("--out", type=Path, required=True, help="output folder: new, empty, or one derive wrote before (then replaced as a whole)")
     em.add_argument("--id", dest="model_id", help="name prefix of the functions (default: the robot's name)")
-    em.add_argument("--quantities", default=",".join(catalog.DEFAULT), metavar="Q,...",
-                    help=f"what to emit, from {','.join(catalog.OFFERED)} (default: {','.join(catalog.DEFAULT)})")
+    em.add_argument("--quantities", metavar="Q,...",
+                    help=f"what to emit, from {','.join(catalog.OFFERED)} (default: {','.join(catalog.DEFAULT)} for a "
+                    f"chain, {','.join(catalog.TREE_DEFAULT)} for a tree)")
     bp = sub.add_parser("base-parameters", parents=[selection], help="print the base parameters of a robot: the identifiable "
                         "combinations of its inertial parameters, as formulas, and their values")
     bp.add_argument("robot", help="a .urdf file, a model .toml file, or a shipped model id")
@@ -281,7 +290,8 @@ def selection(args) -> Selection:
     return Selection(base=args.base, tip=args.tip, lock=parse_lock(args.lock),
                      gravity=None if args.gravity is None else parse_gravity(args.gravity),
                      friction=args.friction,
-                     payload=None if args.payload is None else parse_payload(args.payload))
+                     payload=None if args.payload is None else parse_payload(args.payload),
+                     base_joint=args.base_joint, frames=None if args.frames is None else parse_frames(args.frames))
 
 
 def selected(ref: str, args, model_id: str | None = None):
@@ -297,18 +307,28 @@ def cmd_emit(args) -> int:
     """derive emit ROBOT: the registry's quantities as C, Octave and CasADi, with the manifest."""
     from derive.codegen.emit import emit_all
 
-    wanted = [q.strip() for q in args.quantities.split(",") if q.strip()]
-    unknown = [q for q in wanted if q not in catalog.OFFERED]
-    if unknown or not wanted:
+    wanted = None if args.quantities is None else [q.strip() for q in args.quantities.split(",") if q.strip()]
+    unknown = [q for q in wanted or () if q not in catalog.OFFERED]
+    if unknown or wanted == []:
         raise UsageError(f"--quantities: unknown {shown(unknown)}; expected some of {', '.join(catalog.OFFERED)}")
     if args.model_id is not None and not is_identifier(args.model_id):
         raise UsageError(f"--id {quoted(args.model_id)}: expected an identifier matching {ID_PATTERN.pattern} "
                          "(letters, digits and _, not starting with a digit, at most 48 characters)")
     say = lambda msg: print(f"derive: {msg}", file=sys.stderr)  # noqa: E731
     model = numeric(selected(args.robot, args, args.model_id).model)
+    if wanted is None:
+        wanted = list(catalog.TREE_DEFAULT if model.is_tree else catalog.DEFAULT)
+    offered = catalog.TREE_OFFERED if model.is_tree else tuple(q.name for q in catalog.QUANTITIES
+                                                                   if q.offered and q.chains)
+    refused = [q for q in wanted if q not in offered]
+    if refused:
+        kind = "a tree" if model.is_tree else "a serial chain"
+        raise UsageError(f"--quantities: {', '.join(refused)} not offered for {kind}; expected some of "
+                         f"{', '.join(offered)}")
     protected = (Path(args.robot),) if Path(args.robot).exists() else ()
     check_target(args.out, protected)  # before the derivation: a refused folder costs nothing
-    say(f"{model.id}: {model.dof} joints ({', '.join(clipped(j.name, 40) for j in model.joints)})")
+    root = f", {model.root.kind} root" if model.is_tree else ""
+    say(f"{model.id}: {model.dof} joints{root} ({', '.join(clipped(j.name, 40) for j in model.joints)})")
     workspace = catalog.Workspace(model, model.id)
     fns = []
     # kinematics first, then dynamics, each in the order asked

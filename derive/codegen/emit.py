@@ -188,6 +188,7 @@ def emit_all(functions: list[Function], progress=lambda _: None, prefix: str = "
         files[py] = emit_casadi(low, names, layouts)
         manifest.append({
             "name": fn.name, "model": fn.model, "quantity": fn.quantity, "branch": fn.branch, "doc": fn.doc,
+            "joints": list(fn.joints), "nq": fn.nq, "nv": fn.nv, **({"frames": list(fn.frames)} if fn.frames else {}),
             "inputs": [{"name": i.name, "symbols": [s.name for s in i.symbols],
                         "code_names": names.code_names(i.symbols)} for i in fn.inputs],
             "outputs": [{"name": o.name, "shape": list(o.shape)} for o in fn.outputs],

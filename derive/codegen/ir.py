@@ -50,6 +50,13 @@ class Function:
     branch: str | None = None
     # Conditions for the result to exist: (expression that must be >= 0, message).
     checks: tuple[tuple[sp.Expr, str], ...] = field(default=())
+    # The model's joints in q order (the manifest's "joints"), the sizes of q and v (a floating root
+    # adds its coordinates: nq = 7 + n, nv = 6 + n for a free flyer), and the frames whose outputs
+    # the function has, in output order (the link names; empty where no output is per frame).
+    joints: tuple[str, ...] = field(default=())
+    nq: int = 0
+    nv: int = 0
+    frames: tuple[str, ...] = field(default=())
 
     def __post_init__(self):
         if not self.quantity:

@@ -193,4 +193,18 @@ def comment_text(name: str, limit: int = 60) -> str:
     return "'" + (escaped if len(escaped) <= limit else escaped[:limit] + "...") + "'"
 
 
-__all__ = ["IDENTIFIER", "KEYWORDS", "RESERVED", "CodeNames", "allocate", "header_guard", "portable", "sanitise", "comment_text"]
+__all__ = ["IDENTIFIER", "KEYWORDS", "RESERVED", "CodeNames", "allocate", "header_guard", "portable", "sanitise",
+           "comment_text", "labelled"]
+
+
+def labelled(prefix: str, labels, taken=()) -> tuple[str, ...]:
+    """Portable, distinct array names ``<prefix><label>`` for user labels (frame names: ``T_`` and
+    ``FL_foot`` give ``T_FL_foot``), :func:`sanitise`-d and suffixed where two would be equal or one is
+    in ``taken``; deterministic, so the same labels always give the same names."""
+    used = set(taken) | set(KEYWORDS)
+    out = []
+    for label in labels:
+        name = _fresh(sanitise(prefix + str(label)), used)
+        used.add(name)
+        out.append(name)
+    return tuple(out)

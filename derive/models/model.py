@@ -308,6 +308,13 @@ def coupling(model: Model) -> tuple[sp.Matrix, dict]:
     return G, follow
 
 
+def tree_coupling(model: Model) -> tuple[sp.Matrix, dict]:
+    """(G, follow) of :func:`coupling` over all nv generalised velocities: the root's, unchanged,
+    then the joints' (G is nv × nv_c)."""
+    G, follow = coupling(model)
+    return sp.diag(sp.eye(model.root.nv), G) if model.root.nv else G, follow
+
+
 def coordinates(model: Model) -> tuple[tuple[sp.Symbol, ...], tuple[sp.Symbol, ...], tuple[sp.Symbol, ...]]:
     """q, q̇, q̈ of the joints that follow no other: the inputs of the model's functions."""
     joints = [model.joints[k] for k in free_joints(model)]

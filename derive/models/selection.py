@@ -15,7 +15,12 @@ One :class:`Selection` holds what every command takes (``derive show``, ``fk``,
 * ``payload``: a rigid body fixed to the tool frame, as numbers (mass, centre of
   mass and inertia about it in the tool frame), or ``"symbolic"``: its ten
   inertial parameters (``PAYLOAD_NAMES``: XX … ZZ about the tool-frame origin,
-  MX, MY, MZ = m c, M, tool axes) are an argument array ``payload``.
+  MX, MY, MZ = m c, M, tool axes) are an argument array ``payload``;
+* ``base_joint`` and ``frames``: a tree (:mod:`derive.models.tree`) on a ``fixed``, ``free``
+  (free-flyer) or ``planar`` root, reporting the poses of ``frames``.  A URDF is taken as its
+  whole tree when either is given, or when no tip is given and there is no default tip because
+  its moving joints branch (a quadruped, a humanoid, Baxter); a model file's chain becomes a
+  tree on that root, reporting its ``tool`` frame.
 
 :func:`select` applies it to a model reference; :func:`lock_joints`,
 :func:`with_gravity`, :func:`with_friction` and :func:`with_payload` are the
@@ -37,7 +42,8 @@ from derive.algebra.messages import clipped, listing, quoted, shown
 from derive.models.bounds import positive_semidefinite
 from derive.models.forms import home_frames
 from derive.models.loader import load
-from derive.models.model import FRICTION_TERMS, BaseForm, Friction, Link, LocalForm, Matrix, Model, attached
+from derive.models.model import (FRICTION_TERMS, ROOT_JOINTS, BaseForm, Frame, Friction, Link, LocalForm, Matrix, Model,
+                                 ModelError, attached, root)
 
 __all__ = ["Selection", "Selected", "SelectionError", "select", "lock_joints", "with_gravity", "with_friction",
            "with_payload", "Payload", "FRICTION_CHOICES", "GRAVITY_NAMES", "PAYLOAD_NAMES", "split_top_level"]
@@ -71,6 +77,8 @@ class Selection:
     gravity: tuple[sp.Expr, sp.Expr, sp.Expr] | str | None = None  # None: the model's
     friction: str | None = None  # a key of FRICTION_CHOICES; None: the model's default
     payload: Payload | str | None = None
+    base_joint: str = "fixed"  # the root joint of a tree: fixed, free or planar (ROOT_JOINTS)
+    frames: tuple[str, ...] | None = None  # the frames a tree's kinematics report (None: the leaves)
 
 
 @dataclass(frozen=True)
@@ -89,17 +97,35 @@ def select(ref: str | Path, selection: Selection = Selection(), model_id: str | 
     ``model_id`` (an identifier, checked by the caller) replaces the model's id.
     """
     notes = []
+    if selection.base_joint not in ROOT_JOINTS:
+        raise SelectionError(f"--base-joint {quoted(selection.base_joint)}: expected one of {', '.join(ROOT_JOINTS)}")
+    as_tree = selection.base_joint != "fixed" or selection.frames is not None
+    if as_tree and selection.tip is not None:
+        raise SelectionError("--tip picks a serial chain; a tree (--base-joint free or planar, --frames) takes "
+                             "every joint below the base, and --frames names the links to report")
     if str(ref).lower().endswith(".urdf"):
+        from derive.models.tree import branches, load_urdf_tree
         from derive.models.urdf import load_urdf
 
-        chain = load_urdf(ref, base=selection.base, tip=selection.tip, model_id=model_id, lock=dict(selection.lock))
-        if model_id is None and chain.id_was_derived:
-            notes.append(f"robot name {quoted(chain.robot_name)} is not an identifier; using id {quoted(chain.model.id)}")
-        model = chain.model
+        loaded = None
+        if not as_tree:
+            try:
+                loaded = load_urdf(ref, base=selection.base, tip=selection.tip, model_id=model_id,
+                                   lock=dict(selection.lock))
+            except ModelError as exc:
+                # no tip given, and no default tip because the moving joints branch: the whole tree
+                if not (selection.tip is None and exc.field == "tip" and branches(ref, selection.base)):
+                    raise
+        if loaded is None:
+            loaded = load_urdf_tree(ref, base=selection.base, model_id=model_id, lock=dict(selection.lock),
+                                    root_joint=selection.base_joint, frames=selection.frames)
+        if model_id is None and loaded.id_was_derived:
+            notes.append(f"robot name {quoted(loaded.robot_name)} is not an identifier; using id {quoted(loaded.model.id)}")
+        model = loaded.model
         joints = tuple(dataclasses.replace(j, friction=Friction(viscous=damping, coulomb=coulomb))
-                       for j, (damping, coulomb) in zip(model.joints, chain.dynamics))
+                       for j, (damping, coulomb) in zip(model.joints, loaded.dynamics))
         model = dataclasses.replace(model, joints=joints)
-        locked, snapped = chain.locked, chain.snapped
+        locked, snapped = loaded.locked, loaded.snapped
     else:
         if selection.base or selection.tip:
             raise SelectionError("--base and --tip apply to URDF files only")
@@ -108,6 +134,10 @@ def select(ref: str | Path, selection: Selection = Selection(), model_id: str | 
             model = dataclasses.replace(model, id=model_id)
         locked, snapped = selection.lock, ()
         model = lock_joints(model, dict(selection.lock))
+        if as_tree:
+            model = chain_as_tree(model, selection.base_joint, selection.frames)
+    if model.is_tree and selection.payload is not None:
+        raise SelectionError("--payload rides on a chain's tool frame; trees have no tool (serial chains only)")
     if locked:
         notes.append(f"locked {len(locked)} joint{'s' * (len(locked) > 1)}: "
                      + listing([f"{name}={value}" for name, value in locked], 20))
@@ -121,6 +151,33 @@ def select(ref: str | Path, selection: Selection = Selection(), model_id: str | 
 
 
 # --- the steps -------------------------------------------------------------------------------
+
+
+def chain_as_tree(model: Model, kind: str, frames: tuple[str, ...] | None = None) -> Model:
+    """A serial chain of a model file as a tree on a ``kind`` root, reporting the frame ``tool`` (its
+    tool frame), or ``frames`` among ``tool`` and the joints' link names (each link's joint frame)."""
+    if any(j.motor is not None for j in model.joints):
+        raise SelectionError(f"{model.id}: the chain has motors; motors on trees are not supported")
+    n = model.dof
+    known = {"tool": (n - 1, model.tool)}
+    known.update({j.link.name: (k, Matrix(sp.eye(4))) for k, j in enumerate(model.joints) if j.link.name != "tool"})
+    names = ("tool",) if frames is None else frames
+    for name in names:
+        if name not in known:
+            raise SelectionError(f"--frames {quoted(name)}: expected tool or a link of the chain: "
+                                 f"{listing(list(known), 20)}")
+    return dataclasses.replace(model, parents=tuple(range(-1, n - 1)), root=root(kind),
+                               frames=tuple(Frame(name, *known[name]) for name in names))
+
+
+def parse_frames(text: str) -> tuple[str, ...]:
+    """``--frames A,B``: link names, each once."""
+    names = tuple(t.strip() for t in text.split(",") if t.strip())
+    if not names:
+        raise SelectionError("--frames: expected link names separated by commas")
+    if len(set(names)) != len(names):
+        raise SelectionError(f"--frames: a link is named twice in {quoted(text)}")
+    return names
 
 
 def lock_joints(model: Model, values: dict[str, sp.Expr]) -> Model:

@@ -70,6 +70,34 @@ def pinocchio_order(base: str, children: dict[str, list]) -> list:
     return out
 
 
+def branches(path: str | Path, base: str | None = None) -> bool:
+    """Whether the moving joints below ``base`` (default: the root link) of a URDF form a tree rather
+    than one chain: some link has two child branches that both hold moving joints.  Malformed files
+    are left to the loaders, whose errors name the field."""
+    try:
+        r = _Reader(str(path))
+        top = r.root(read_model_file(Path(path), MAX_FILE_BYTES))
+        links = r.links(top)
+        joints = [r.joint(e) for e in r.elements(top, "joint")]
+        by_child, children = _tree(r, links, joints)
+    except Exception:  # noqa: BLE001 -- the loader that runs next reports it
+        return False
+    roots = [name for name in links if name not in by_child]
+    start = base or (roots[0] if len(roots) == 1 else None)
+    if start not in links:
+        return False
+    order = pinocchio_order(start, children)
+    moving_below: dict[str, bool] = {}
+    for j in reversed(order):  # children before parents
+        moving_below[j.child] = moving_below.get(j.child, False)
+        here = j.moving or moving_below[j.child]
+        moving_below[j.parent] = moving_below.get(j.parent, False) or here
+    for link in [start] + [j.child for j in order]:
+        if sum(1 for j in children.get(link, []) if j.moving or moving_below.get(j.child, False)) > 1:
+            return True
+    return False
+
+
 def load_urdf_tree(path: str | Path, base: str | None = None, model_id: str | None = None,
                    lock: Mapping[str, sp.Expr] | None = None, root_joint: str = "fixed",
                    frames: tuple[str, ...] | None = None) -> UrdfTree:
