@@ -78,20 +78,22 @@ class Workspace:
         """What every recursion of a tree model shares (:mod:`derive.dynamics.tree`)."""
         return Tree.of(self.model)
 
-    def state(self) -> dict[str, tuple[str, tuple[sp.Symbol, ...]]]:
+    def state(self, independent: bool = True) -> dict[str, tuple[str, tuple[sp.Symbol, ...]]]:
         """A tree's state arrays: "q", "v", "a" -> (name in code, symbols).  A moving root puts its
         coordinates first and names them ``q``, ``v``, ``a`` (Pinocchio's); on a fixed root they are
-        ``q``, ``qd``, ``qdd``, as on chains.  Mimic joints are in none of them."""
-        q, qd, qdd = coordinates(self.model)
-        r = self.model.root
+        ``q``, ``qd``, ``qdd``, as on chains.  Mimic joints are in none of them (``independent=False``:
+        every joint, what the derivations are written in before :func:`tree_coupled`)."""
+        m = self.model
+        q, qd, qdd = coordinates(m) if independent else (m.q, m.qd, m.qdd)
+        r = m.root
         if r.kind == "fixed":
             return {"q": ("q", q), "v": ("qd", qd), "a": ("qdd", qdd)}
         return {"q": ("q", r.q + q), "v": ("v", r.v + qd), "a": ("a", r.a + qdd)}
 
     def tree_inputs(self, *groups: str) -> tuple[Input, ...]:
         """The argument arrays of a tree function: state arrays among "q", "v", "a", then g0 where
-        the model has it, then p."""
-        state = self.state()
+        the model has it, then p; every joint's coordinates (:func:`tree_coupled` maps mimic joints)."""
+        state = self.state(independent=False)
         out = [Input(*state[g]) for g in groups if g in state]
         out += [Input(name, tuple(symbols)) for name, symbols in self.model.inputs if name in groups]
         if self.model.parameters:

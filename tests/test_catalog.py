@@ -75,7 +75,8 @@ def test_the_command_line_offers_what_the_registry_offers(capsys):
     with pytest.raises(SystemExit):
         main(["emit", "--help"])
     help_text = "".join(capsys.readouterr().out.split())  # argparse wraps the lists anywhere
-    assert f"(default:{','.join(catalog.DEFAULT)})" in help_text and ",".join(catalog.OFFERED) in help_text
+    assert f"(default:{','.join(catalog.DEFAULT)}forachain,{','.join(catalog.TREE_DEFAULT)}foratree)" in help_text
+    assert ",".join(catalog.OFFERED) in help_text
     assert set(catalog.DEFAULT) <= set(catalog.OFFERED)
     assert {q.name for q in catalog.QUANTITIES if q.value is not None} <= set(DYNAMICS)
     done = subprocess.run([sys.executable, "-m", "derive", "emit", "thesis_planar2", "--out", "unused",

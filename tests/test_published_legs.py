@@ -14,6 +14,7 @@ slowest leg, only once).  Also: the CLI's errors and notes on these files.
 
 from __future__ import annotations
 
+import json
 import re
 import subprocess
 import sys
@@ -69,18 +70,20 @@ def _leaves(path, below: str) -> set[str]:
     return out
 
 
-def test_a_branching_tree_without_tip_exits_2_listing_leaves(tmp_path):
-    """Baxter from its torso: two arms and a head, no unique tip; nothing is written."""
+def test_a_branching_tree_without_tip_is_taken_as_its_tree(tmp_path):
+    """Baxter from its torso: two arms and a head, no unique tip, so the whole tree (trees issue):
+    every leaf below the torso is a frame of fk, and the grippers' mimic followers are no input."""
     path = published("baxter_description/urdf/baxter.urdf")
     out = tmp_path / "out"
-    run = subprocess.run([sys.executable, "-m", "derive", "emit", str(path), "--base", "torso", "--out", str(out)],
-                         cwd=ROOT, capture_output=True, text=True)
-    assert run.returncode == 2 and not out.exists()
-    (line,) = run.stderr.strip().splitlines()
-    assert line.startswith("error: ") and str(path) in line and "Traceback" not in line and "--tip" in line
-    listed = line.rpartition("leaves: ")[2].split(", ... (")[0].split(", ")
-    leaves = _leaves(path, "torso")
-    assert listed and set(listed) <= leaves, listed
+    run = subprocess.run([sys.executable, "-m", "derive", "emit", str(path), "--base", "torso", "--quantities", "fk",
+                          "--out", str(out)], cwd=ROOT, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    (entry,) = json.loads((out / "manifest.json").read_text())["functions"]
+    assert set(entry["frames"]) == _leaves(path, "torso")
+    moving = {j.get("name") for j in ET.parse(path).getroot().findall("joint") if j.get("type") != "fixed"}
+    followers = {j.get("name") for j in ET.parse(path).getroot().findall("joint") if j.find("mimic") is not None}
+    assert followers and not followers & set(entry["joints"]) and set(entry["joints"]) < moving
+    assert entry["nq"] == entry["nv"] == len(entry["joints"])
 
 
 def test_show_lists_every_snapped_number_with_its_text(tmp_path):

@@ -35,7 +35,7 @@ from derive.algebra.expr import symbol
 from derive.algebra.messages import listing, one_line, quoted
 from derive.models.bounds import MAX_DOF, MAX_FILE_BYTES, identifier_from, positive_semidefinite_numeric, read_model_file
 from derive.models.model import BaseForm, Frame, Joint, Link, LocalForm, Matrix, Mimic, Model, root
-from derive.models.urdf import GRAVITY, IDENTITY, MOVING, _merge, _positions, _Reader, _then, _tree
+from derive.models.urdf import GRAVITY, IDENTITY, MOVING, Reader, joint_positions, link_tree, merged_body, pose_after
 
 __all__ = ["load_urdf_tree", "UrdfTree", "pinocchio_order"]
 
@@ -75,11 +75,11 @@ def branches(path: str | Path, base: str | None = None) -> bool:
     than one chain: some link has two child branches that both hold moving joints.  Malformed files
     are left to the loaders, whose errors name the field."""
     try:
-        r = _Reader(str(path))
+        r = Reader(str(path))
         top = r.root(read_model_file(Path(path), MAX_FILE_BYTES))
         links = r.links(top)
         joints = [r.joint(e) for e in r.elements(top, "joint")]
-        by_child, children = _tree(r, links, joints)
+        by_child, children = link_tree(r, links, joints)
     except Exception:  # noqa: BLE001 -- the loader that runs next reports it
         return False
     roots = [name for name in links if name not in by_child]
@@ -105,11 +105,11 @@ def load_urdf_tree(path: str | Path, base: str | None = None, model_id: str | No
     (``fixed``, ``free`` or ``planar``), reporting the poses of ``frames`` (link names; default: the
     leaves).  ``lock``: joint name -> value of joints to hold rigid."""
     path = Path(path)
-    r = _Reader(str(path))
+    r = Reader(str(path))
     top = r.root(read_model_file(path, MAX_FILE_BYTES))
     links = r.links(top)
     joints = [r.joint(e) for e in r.elements(top, "joint")]
-    by_child, children = _tree(r, links, joints)
+    by_child, children = link_tree(r, links, joints)
     roots = [name for name in links if name not in by_child]
     if len(roots) != 1:
         r.fail("", f"expected one root link, found {len(roots)}: {listing(roots)}")
@@ -119,7 +119,7 @@ def load_urdf_tree(path: str | Path, base: str | None = None, model_id: str | No
     order = pinocchio_order(base, children)
     below = {base} | {j.child for j in order}
     free = {j.name for j in order if j.moving}
-    values, coupled = _positions(r, {j.name: j for j in joints}, free, below, dict(lock or {}))
+    values, coupled = joint_positions(r, {j.name: j for j in joints}, free, below, dict(lock or {}))
     order = [dataclasses.replace(j, value=values[j.name]) if j.name in values else j for j in order]
     moving = [j for j in order if not j.rigid]
     if not moving and root_joint == "fixed":
@@ -133,10 +133,10 @@ def load_urdf_tree(path: str | Path, base: str | None = None, model_id: str | No
     for j in order:
         frame, pose, turn = carried[j.parent]
         if j.rigid:
-            pose, turn = _then(pose, turn, j)
+            pose, turn = pose_after(pose, turn, j)
             carried[j.child] = (frame, pose, turn)
         else:
-            homes.append(_then(pose, turn, j))
+            homes.append(pose_after(pose, turn, j))
             parents.append(frame - 1)
             carried[j.child] = (len(homes), sp.eye(4), IDENTITY)
 
@@ -150,7 +150,7 @@ def load_urdf_tree(path: str | Path, base: str | None = None, model_id: str | No
         parts = [(p, i) for p, i in parts if i is not None]
         if not parts:
             return Link.from_com(name, 0, sp.zeros(3, 1), sp.zeros(3, 3))
-        merged = _merge(name, parts)
+        merged = merged_body(name, parts)
         I = sp.Matrix(merged.inertia)
         if not positive_semidefinite_numeric(I.trace() / 2 * sp.eye(3) - I):
             r.fail(f"link {quoted(name, 40)}.inertial.inertia", "the principal moments of the body of links "

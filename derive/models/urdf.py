@@ -206,7 +206,7 @@ class UrdfChain:
         return self.model.id != self.robot_name
 
 
-class _Reader:
+class Reader:
     def __init__(self, path: str):
         self.path = path
         self.snapped: list[tuple[str, str, sp.Expr]] = []
@@ -352,7 +352,7 @@ class _Reader:
         return _Inertial(mass, self.origin(inertial.find("origin"), where), inertia)
 
 
-def _merge(name: str, parts: list[tuple[sp.Matrix, _Inertial]]) -> Link:
+def merged_body(name: str, parts: list[tuple[sp.Matrix, _Inertial]]) -> Link:
     """One rigid body from inertials at poses in the joint frame: the ten parameters add up."""
     mass, first, inertia = sp.Integer(0), sp.zeros(3, 1), sp.zeros(3, 3)
     for pose, inertial in parts:
@@ -378,11 +378,11 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
     :attr:`UrdfChain.id_was_derived` says whether that name had to be changed to become an id.
     """
     path = Path(path)
-    r = _Reader(str(path))
+    r = Reader(str(path))
     root = r.root(read_model_file(path, MAX_FILE_BYTES))
     links = r.links(root)
     joints = [r.joint(e) for e in r.elements(root, "joint")]
-    by_child, children = _tree(r, links, joints)
+    by_child, children = link_tree(r, links, joints)
     roots = [name for name in links if name not in by_child]
     if len(roots) != 1:
         r.fail("", f"expected one root link, found {len(roots)}: {listing(roots)}")
@@ -402,7 +402,7 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
     chain.reverse()
     on_chain = {j.name for j in chain}
     below = set(_subtree(base, children))
-    values, coupled = _positions(r, {j.name: j for j in joints}, on_chain, below, dict(lock or {}))
+    values, coupled = joint_positions(r, {j.name: j for j in joints}, on_chain, below, dict(lock or {}))
     rigid = {name: dataclasses.replace(j, value=values[name]) if name in values else j
              for name, j in ((j.name, j) for j in joints)}
     chain = [rigid[j.name] for j in chain]
@@ -420,9 +420,9 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
     homes = []
     for j in chain:
         if j.rigid:
-            pose, turn = _then(pose, turn, j)
+            pose, turn = pose_after(pose, turn, j)
         else:
-            homes.append(_then(pose, turn, j))
+            homes.append(pose_after(pose, turn, j))
             frame, pose, turn = frame + 1, sp.eye(4), IDENTITY
         carried[j.child] = (frame, pose)
         _carry_rigid(j.child, frame, pose, children, on_chain, carried)
@@ -431,7 +431,7 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
         parts = [(p, r.inertial(links[name], f"link {quoted(name, 40)}"))
                  for name, (f, p) in carried.items() if f == k]
         parts = [(p, i) for p, i in parts if i is not None]
-        link = _merge(j.child, parts) if parts else Link.from_com(j.child, 0, sp.zeros(3, 1), sp.zeros(3, 3))
+        link = merged_body(j.child, parts) if parts else Link.from_com(j.child, 0, sp.zeros(3, 1), sp.zeros(3, 3))
         R = home[:3, :3]
         if turn[0].is_Rational and turn[0] < 0:  # the sign with q0 >= 0, as quat.from_matrix gives
             turn = -turn
@@ -457,7 +457,7 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
                      tuple((j.damping, j.friction) for j in moving))
 
 
-def _positions(r: _Reader, joints: dict[str, _Joint], on_chain: set[str], below: set[str],
+def joint_positions(r: Reader, joints: dict[str, _Joint], on_chain: set[str], below: set[str],
                asked: dict) -> tuple[dict[str, sp.Expr], dict[str, tuple[str, sp.Expr, sp.Expr]]]:
     """The value of every locked joint: asked for, off the chain (0, or the limit closest to 0), or
     a mimic joint whose leader is locked (multiplier * value + offset); and the mimic joints of the
@@ -527,7 +527,7 @@ def _subtree(link: str, children: dict[str, list[_Joint]]) -> list[str]:
     return out
 
 
-def _default_tip(r: _Reader, base: str, children: dict[str, list[_Joint]]) -> str:
+def _default_tip(r: Reader, base: str, children: dict[str, list[_Joint]]) -> str:
     """The leaf that fixed joints lead to from the last moving link (see the module docstring)."""
     order = _subtree(base, children)
     moving_below: dict[str, bool] = {}
@@ -559,7 +559,7 @@ def _default_tip(r: _Reader, base: str, children: dict[str, list[_Joint]]) -> st
     return tips[0]
 
 
-def _then(pose: sp.Matrix, turn: sp.Matrix | None, joint: _Joint) -> tuple[sp.Matrix, sp.Matrix | None]:
+def pose_after(pose: sp.Matrix, turn: sp.Matrix | None, joint: _Joint) -> tuple[sp.Matrix, sp.Matrix | None]:
     """``pose * joint.origin`` and its quaternion (``turn`` composed with the joint's; None: not wanted).
 
     Exact, except where two rotations with irrational entries (rpy angles that are no
@@ -622,7 +622,7 @@ def _decimal(x: sp.Float) -> sp.Rational:
     return sp.Integer(0) if x == 0 else sp.Rational(sp.Float(x, ROUND_DIGITS).__format__(f".{ROUND_DIGITS - 1}e"))
 
 
-def _tree(r: _Reader, links: dict, joints: list[_Joint]) -> tuple[dict[str, _Joint], dict[str, list[_Joint]]]:
+def link_tree(r: Reader, links: dict, joints: list[_Joint]) -> tuple[dict[str, _Joint], dict[str, list[_Joint]]]:
     """Parent joint of every link, and child joints of every link, of a tree: every joint's links
     exist, no link has two parents, and no joints form a loop (else an error naming a joint)."""
     seen: set[str] = set()
@@ -667,6 +667,6 @@ def _carry_rigid(link: str, frame: int, pose: sp.Matrix, children, on_chain, car
         j, parent_pose = stack.pop()
         if j.name in on_chain:
             continue
-        child_pose, _ = _then(parent_pose, None, j)
+        child_pose, _ = pose_after(parent_pose, None, j)
         carried[j.child] = (frame, child_pose)
         stack.extend((k, child_pose) for k in reversed(children.get(j.child, [])))
