@@ -25,12 +25,12 @@ from derive.algebra import geometry as g
 from derive.algebra import quaternion as quat
 from derive.algebra.exact import vanishes
 from derive.algebra.expr import ExpressionError, NumberText, parse_expression, symbol
-from derive.algebra.messages import clipped, one_line, quoted, shown
+from derive.algebra.messages import clipped, listing, one_line, quoted, shown
 from derive.models.bounds import (ID_PATTERN, MAX_DOF, MAX_NAMES, MAX_TOML_BYTES, is_identifier,
                                    positive_semidefinite, read_model_file)
 from derive.models.forms import axis_lines_agree, dh_home, home_frames, local_from_base
 from derive.models.model import (DH_CONVENTIONS, FRICTION_TERMS, JOINT_TYPES, REVOLUTE, BaseForm, DHForm, Friction,
-                                 Joint, Link, LocalForm, Matrix, Model, ModelError, Motor)
+                                 Frame, Joint, Link, LocalForm, Matrix, Model, ModelError, Motor)
 
 MODELS_DIR = Path(__file__).resolve().parent  # the shipped *.toml sit beside the loader
 DEFAULT_GRAVITY = (0, 0, sp.Rational(-981, 100))
@@ -39,7 +39,7 @@ FORMS = ("local", "dh", "base")  # priority of the canonical chain
 _TOP_KEYS = {"id", "title", "source", "parameters", "values", "gravity", "tool", "joints", "dh_table"}
 _DH_TABLE_KEYS = {"convention", "columns", "rows", "types", "links", "motors", "friction"}
 _DH_COLUMNS = ("alpha", "a", "d", "theta")
-_JOINT_KEYS = {"name", "type", "q", "qd", "qdd", "local", "base", "dh", "link", "motor", "friction"}
+_JOINT_KEYS = {"name", "type", "q", "qd", "qdd", "local", "base", "dh", "link", "motor", "friction", "parent"}
 _FORM_KEYS = {"local": {"axis", "xyz", "rpy"}, "base": {"axis", "point"},
               "dh": {"convention", "a", "alpha", "d", "theta"}}
 _LINK_KEYS = {"name", "mass", "com", "inertia", "lumped"}
@@ -187,6 +187,8 @@ class _Reader:
         self.unique([r["name"] for r in raw], "name", "joint")
         self.unique([r["link"].name for r in raw], "link.name", "link")
         tool = self.tool(data.get("tool"))
+        if any("parent" in r for r in raw):
+            return self.tree(data, model_id, parameters, values, gravity, raw)
         joints, tool = self.chain(raw, tool)
         # shown in summaries and written into reports: one printable line
         title, source = (one_line(self.string(data[k], k), 300) if k in data else default
@@ -196,6 +198,47 @@ class _Reader:
                      path=self.path, joints=tuple(joints), parameters=tuple(parameters),
                      values=tuple(values), gravity=Matrix(gravity), tool=Matrix(tool),
                      friction=tuple(t for t in FRICTION_TERMS if t in declared))
+
+    def tree(self, data: dict, model_id: str, parameters, values, gravity, raw: list[dict]) -> Model:
+        """A tree: joints with ``parent = "<joint name>"`` (none, or "", for a joint on the root link), each
+        parent before its children, every joint in the local form (xyz, rpy in the parent joint's frame).
+        Its frames are the links of the leaf joints, at their joint frames; it has no tool and no motors."""
+        if "tool" in data:
+            self.fail("tool", "a tree has no tool frame; its frames are the links of its leaf joints")
+        index: dict[str, int] = {}
+        parents, joints, world = [], [], []
+        for k, r in enumerate(raw):
+            where = r["where"]
+            for form in ("dh", "base"):
+                if form in r:
+                    self.fail(f"{where}.{form}", "a tree's joints take the local form only (xyz, rpy and axis in "
+                              "the parent joint's frame)")
+            if "local" not in r:
+                self.fail(where, "a tree's joints need the local form")
+            if r["motor"] is not None:
+                self.fail(f"{where}.motor", "motors on trees are not supported")
+            parent = r.get("parent", "")
+            if parent and parent not in index:
+                self.fail(f"{where}.parent", f"{quoted(parent)} is no joint before this one; a parent comes before "
+                          f"its children (joints before: {listing(list(index), 20)})")
+            p = index[parent] if parent else -1
+            index[r["name"]] = k
+            lf = r["local"]
+            H = (world[p] if p >= 0 else sp.eye(4)) * sp.Matrix(lf.home)
+            world.append(H)
+            parents.append(p)
+            joints.append(Joint(r["name"], r["type"], r["q"], r["qd"], r["qdd"], lf,
+                                BaseForm(Matrix(H[:3, :3] * lf.axis), Matrix(H[:3, 3])), None, r["link"], None,
+                                r["given"], r["friction"][0] if r.get("friction") else Friction()))
+        leaves = [k for k in range(len(joints)) if k not in parents]
+        frames = tuple(Frame(joints[k].link.name, k, Matrix(sp.eye(4))) for k in leaves)
+        title, source = (one_line(self.string(data[k], k), 300) if k in data else default
+                         for k, default in (("title", model_id), ("source", "")))
+        declared = {t for r in raw if r.get("friction") for t in r["friction"][1]}
+        return Model(id=model_id, title=title, source=source, path=self.path, joints=tuple(joints),
+                     parameters=tuple(parameters), values=tuple(values), gravity=Matrix(gravity),
+                     friction=tuple(t for t in FRICTION_TERMS if t in declared), parents=tuple(parents),
+                     frames=frames)
 
     def dh_table(self, value) -> list[dict]:
         """The compact DH form: one row (alpha, a, d, theta by default) per joint, expanded to joint tables."""
@@ -294,6 +337,8 @@ class _Reader:
                 self.fail(f"{where}.dh.convention", f"expected one of: {', '.join(DH_CONVENTIONS)}")
             out["dh"] = DHForm(d["convention"], *(self.expr(d.get(k, 0), f"{where}.dh.{k}")
                                                   for k in ("a", "alpha", "d", "theta")))
+        if "parent" in data:
+            out["parent"] = self.string(data["parent"], f"{where}.parent")
         out["given"] = tuple(f for f in data if f in FORMS)
         out["link"] = self.link(data.get("link"), f"{where}.link", f"{name}_link")
         out["motor"] = self.motor(data["motor"], f"{where}.motor") if "motor" in data else None

@@ -134,7 +134,9 @@ def select(ref: str | Path, selection: Selection = Selection(), model_id: str | 
             model = dataclasses.replace(model, id=model_id)
         locked, snapped = selection.lock, ()
         model = lock_joints(model, dict(selection.lock))
-        if as_tree:
+        if model.is_tree:  # a tree of the file (joints with a parent): its root and frames as asked
+            model = tree_frames(dataclasses.replace(model, root=root(selection.base_joint)), selection.frames)
+        elif as_tree:
             model = chain_as_tree(model, selection.base_joint, selection.frames)
     if model.is_tree and selection.payload is not None:
         raise SelectionError("--payload rides on a chain's tool frame; trees have no tool (serial chains only)")
@@ -168,6 +170,17 @@ def chain_as_tree(model: Model, kind: str, frames: tuple[str, ...] | None = None
                                  f"{listing(list(known), 20)}")
     return dataclasses.replace(model, parents=tuple(range(-1, n - 1)), root=root(kind),
                                frames=tuple(Frame(name, *known[name]) for name in names))
+
+
+def tree_frames(model: Model, frames: tuple[str, ...] | None) -> Model:
+    """A model-file tree reporting ``frames`` (links of its joints, at their joint frames; None: as it is)."""
+    if frames is None:
+        return model
+    known = {j.link.name: k for k, j in enumerate(model.joints)}
+    for name in frames:
+        if name not in known:
+            raise SelectionError(f"--frames {quoted(name)}: expected a link of the tree: {listing(list(known), 20)}")
+    return dataclasses.replace(model, frames=tuple(Frame(name, known[name], Matrix(sp.eye(4))) for name in frames))
 
 
 def parse_frames(text: str) -> tuple[str, ...]:
