@@ -34,7 +34,7 @@ from derive.reports.notation import matrix_entries, step_entries, thesis_text
 EXIT_USAGE = 2
 METHODS = ("Ke", "Kl", "Kq", "fk", "dh", "poe")
 # what `derive dynamics` prints: the registry's dynamics with a closed form, the joint forces, and G (= g)
-DYNAMICS = tuple(q.name for q in catalog.QUANTITIES if q.value is not None) + ("forces", "G")
+DYNAMICS = tuple(q.name for q in catalog.QUANTITIES if q.value is not None) + ("forces", "G", "nle")
 
 
 class UsageError(Exception):
@@ -145,6 +145,15 @@ def _print_matrix(name: str, M, model: Model, notation: str, subs, steps=()) -> 
         print(f"  {label} = {text}")
 
 
+def _print_steps(steps, model: Model, notation: str, subs) -> None:
+    """The named intermediate values several printed matrices share, once."""
+    if steps:
+        print("intermediate values:")
+    for label, text in (step_entries([(s, e.subs(subs)) for s, e in steps], model) if notation == "thesis"
+                        else [(s.name, sp.sstr(e.subs(subs))) for s, e in steps]):
+        print(f"  {label} = {text}")
+
+
 def _print_structured(name: str, build, model: Model, notation: str, subs) -> None:
     """A chain's matrix in closed form, or as its recorded steps when the closed form is large."""
     M, steps = kin.structured(build, model)
@@ -196,6 +205,17 @@ def cmd_fk(args) -> int:
     """derive fk MODEL: the pose by Ke, Kl, Kq, fk, DH or POE, optionally at given values."""
     m = selected(args.model, args).model
     subs = {**coupling(m)[1], **_substitutions(m, args.at)}  # mimic joints follow their leaders
+    if m.is_tree:  # a tree: the world pose of each of its frames
+        if args.method not in ("all", "fk"):
+            raise UsageError(f"--method {args.method}: a tree has fk only (the pose of each frame); "
+                             "Ke, Kl, Kq, DH and POE are products along one chain")
+        from derive.kinematics import tree as tk
+
+        value, steps = kin.structured(lambda model, program=None: tuple(tk.frame_transforms(model, program)), m)
+        _print_steps(steps, m, args.notation, subs)
+        for frame, T in zip(m.frames, value):
+            _print_matrix(f"T_{clipped(frame.name, 60)}", T, m, args.notation, subs)
+        return 0
     methods = METHODS if args.method == "all" else (args.method,)
     for method in methods:
         if method == "Ke":
@@ -257,6 +277,10 @@ def cmd_dynamics(args) -> int:
             for name, k in zip(("nx", "ny", "nz", "fx", "fy", "fz"), range(6)):
                 show(f"{name[0]}{i}{name[1]}", F[k])
         return 0
+    if m.is_tree:
+        return _tree_dynamics(args, m, show)
+    if args.quantity == "nle":
+        raise UsageError("--quantity nle: for trees (a URDF tree, --base-joint free or planar, or --frames)")
     quantity = catalog.REGISTRY["g" if args.quantity == "G" else args.quantity]
     # a long chain's closed forms are out of reach: its recursion's recorded steps come first
     value, steps = kin.structured(lambda model, program=None: quantity.value(model, motors=motors, program=program), m)
@@ -264,6 +288,28 @@ def cmd_dynamics(args) -> int:
         _, follow = coupling(m)
         value = catalog.coupled_matrix(quantity.coupling, m, value)
         steps = [(s, e.xreplace(follow)) for s, e in steps]
+    print(f"{args.quantity}:")
+    for s, e in steps:
+        show(s.name, e)
+    for i in range(value.rows):
+        for j in range(value.cols):
+            show(f"{args.quantity}{i + 1}" if value.cols == 1 else f"{args.quantity}({i + 1},{j + 1})", value[i, j])
+    return 0
+
+
+def _tree_dynamics(args, m: Model, show) -> int:
+    """derive dynamics of a tree: tau, M, nle or g, as the recursion's recorded steps and the entries."""
+    from derive.dynamics import tree as dt
+
+    values = {"tau": dt.inverse_dynamics, "M": dt.mass_matrix, "nle": dt.nonlinear_effects,
+              "g": dt.generalized_gravity, "G": dt.generalized_gravity}
+    if args.quantity not in values:
+        raise UsageError(f"--quantity {args.quantity}: a tree has {', '.join(values)} here "
+                         "(derive emit offers the others)")
+    if m.mimic:
+        raise UsageError("a tree with mimic joints: use derive emit, which maps the followers onto their leaders")
+    value, steps = kin.structured(lambda model, program=None: values[args.quantity](dt.Tree.of(model),
+                                                                                    program=program), m)
     print(f"{args.quantity}:")
     for s, e in steps:
         show(s.name, e)
