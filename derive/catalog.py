@@ -40,8 +40,8 @@ from derive.kinematics.derivatives import jacobian_dot
 from derive.kinematics import tree as tk
 from derive.kinematics.ik import BRANCHES, planar_ik, planar_ik_motion
 from derive.models.loader import load
-from derive.models.model import (Model, coordinates, coupling, free_joints, inertial_symbols, numeric, symbolic_inertia,
-                                 tree_coupling)
+from derive.models.model import (Model, coordinates, coupling, free_joints, inertial_symbols, numeric, root,
+                                 symbolic_inertia, tree_coupling)
 
 Matrix = sp.ImmutableMatrix
 TARGETS = ("c", "octave", "casadi")
@@ -632,6 +632,11 @@ def _symbolic_inertia(p560: Model) -> Model:
     return numeric(symbolic_inertia(p560), keep=inertial_symbols(p560))
 
 
+def _free_flyer(walker: Model) -> Model:
+    """The walker on a free-flyer root (Pinocchio's layout), its numbers folded."""
+    return numeric(dataclasses.replace(walker, root=root("free", walker.root.link)))
+
+
 SHIPPED: tuple[Shipped, ...] = (
     Shipped("thesis_puma", "thesis_puma", ("Ke", "Kl", "Kq")),
     Shipped("thesis_planar2", "thesis_planar2", ("fk", "jacobian", "jacobian_dot", "ik", "ik_motion",
@@ -642,6 +647,7 @@ SHIPPED: tuple[Shipped, ...] = (
     Shipped("puma560", "puma560", ("fk", "jacobian", "jacobian_dot", "tau", "M", "C", "g", "qdd") + IDENTIFICATION,
             numeric, base_parameters_report=True),
     Shipped("puma560", "puma560_sym", ("tau", "M", "C", "g", "qdd"), _symbolic_inertia),
+    Shipped("walker4", "walker4", TREE_DEFAULT, _free_flyer),
 )
 
 

@@ -33,6 +33,8 @@ def products(progress: Callable[[str], None] = lambda _: None) -> dict[str, str 
     out: dict[str, str | bytes] = {}
     for model_id, path in available_models().items():
         model = load_model(path)
+        if model.is_tree:  # the reports compare the forms of one chain; a tree's functions are emitted below
+            continue
         progress(f"{model_id}: kinematics")
         out[f"{model_id}/kinematics.md"] = kinematics_report(model, REPO_ROOT)
         if model.dof <= CLOSED_FORM_DOF and any(j.link.mass != 0 for j in model.joints):

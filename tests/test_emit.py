@@ -78,8 +78,13 @@ def test_manifest_lists_every_function_with_the_contract_shape(reference):
     for name, e in entries.items():
         fn = reference[name][0]
         assert (e["branch"] is None) == (fn.quantity != "ik")
-        assert set(e) == {"name", "model", "quantity", "branch", "doc", "inputs", "outputs", "ops", "c",
-                          "matlab", "casadi"}
+        frames = {"frames"} if fn.frames else set()
+        assert set(e) == {"name", "model", "quantity", "branch", "doc", "joints", "nq", "nv", "inputs", "outputs",
+                          "ops", "c", "matlab", "casadi"} | frames
+        assert (e["joints"], e["nq"], e["nv"]) == (list(fn.joints), fn.nq, fn.nv) and fn.joints
+        assert e.get("frames", []) == list(fn.frames)
+        state = [i for i in e["inputs"] if i["name"] in ("q", "v")]
+        assert not state or len(state[0]["symbols"]) == e["nq"]
         assert [{k: i[k] for k in ("name", "symbols")} for i in e["inputs"]] == \
             [{"name": i.name, "symbols": [s.name for s in i.symbols]} for i in fn.inputs]
         # each input maps its symbols, in order, to the names the code reads them into

@@ -24,7 +24,7 @@ from derive.models.loader import available_models, load, load_model, load_model_
 from derive.models.model import ModelError
 
 PATH = "models/test_arm.toml"
-SHIPPED = ["puma560", "siciliano_planar2", "thesis_planar2", "thesis_puma"]
+SHIPPED = ["puma560", "siciliano_planar2", "thesis_planar2", "thesis_puma", "walker4"]
 
 # Two revolute joints about z, the second 1 along x of the first: the smallest
 # chain that every variation below changes in one place.

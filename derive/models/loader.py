@@ -30,13 +30,13 @@ from derive.models.bounds import (ID_PATTERN, MAX_DOF, MAX_NAMES, MAX_TOML_BYTES
                                    positive_semidefinite, read_model_file)
 from derive.models.forms import axis_lines_agree, dh_home, home_frames, local_from_base
 from derive.models.model import (DH_CONVENTIONS, FRICTION_TERMS, JOINT_TYPES, REVOLUTE, BaseForm, DHForm, Friction,
-                                 Frame, Joint, Link, LocalForm, Matrix, Model, ModelError, Motor)
+                                 Frame, Joint, Link, LocalForm, Matrix, Model, ModelError, Motor, Root)
 
 MODELS_DIR = Path(__file__).resolve().parent  # the shipped *.toml sit beside the loader
 DEFAULT_GRAVITY = (0, 0, sp.Rational(-981, 100))
 FORMS = ("local", "dh", "base")  # priority of the canonical chain
 
-_TOP_KEYS = {"id", "title", "source", "parameters", "values", "gravity", "tool", "joints", "dh_table"}
+_TOP_KEYS = {"id", "title", "source", "parameters", "values", "gravity", "tool", "joints", "dh_table", "root"}
 _DH_TABLE_KEYS = {"convention", "columns", "rows", "types", "links", "motors", "friction"}
 _DH_COLUMNS = ("alpha", "a", "d", "theta")
 _JOINT_KEYS = {"name", "type", "q", "qd", "qdd", "local", "base", "dh", "link", "motor", "friction", "parent"}
@@ -187,6 +187,8 @@ class _Reader:
         self.unique([r["name"] for r in raw], "name", "joint")
         self.unique([r["link"].name for r in raw], "link.name", "link")
         tool = self.tool(data.get("tool"))
+        # the body of the root link: it moves when the root does (--base-joint free or planar)
+        self.root_body = self.link(data["root"], "root", "root") if "root" in data else None
         if any("parent" in r for r in raw):
             return self.tree(data, model_id, parameters, values, gravity, raw)
         joints, tool = self.chain(raw, tool)
@@ -197,7 +199,7 @@ class _Reader:
         return Model(id=model_id, title=title, source=source,
                      path=self.path, joints=tuple(joints), parameters=tuple(parameters),
                      values=tuple(values), gravity=Matrix(gravity), tool=Matrix(tool),
-                     friction=tuple(t for t in FRICTION_TERMS if t in declared))
+                     friction=tuple(t for t in FRICTION_TERMS if t in declared), root=Root(link=self.root_body))
 
     def tree(self, data: dict, model_id: str, parameters, values, gravity, raw: list[dict]) -> Model:
         """A tree: joints with ``parent = "<joint name>"`` (none, or "", for a joint on the root link), each
@@ -238,7 +240,7 @@ class _Reader:
         return Model(id=model_id, title=title, source=source, path=self.path, joints=tuple(joints),
                      parameters=tuple(parameters), values=tuple(values), gravity=Matrix(gravity),
                      friction=tuple(t for t in FRICTION_TERMS if t in declared), parents=tuple(parents),
-                     frames=frames)
+                     frames=frames, root=Root(link=self.root_body))
 
     def dh_table(self, value) -> list[dict]:
         """The compact DH form: one row (alpha, a, d, theta by default) per joint, expanded to joint tables."""

@@ -133,9 +133,13 @@ def select(ref: str | Path, selection: Selection = Selection(), model_id: str | 
         if model_id:
             model = dataclasses.replace(model, id=model_id)
         locked, snapped = selection.lock, ()
+        if model.is_tree and selection.lock:
+            raise SelectionError("--lock folds a joint into the next one of a chain; a model file's tree takes no "
+                                 "--lock (write the joint as a fixed pose instead)")
         model = lock_joints(model, dict(selection.lock))
         if model.is_tree:  # a tree of the file (joints with a parent): its root and frames as asked
-            model = tree_frames(dataclasses.replace(model, root=root(selection.base_joint)), selection.frames)
+            model = tree_frames(dataclasses.replace(model, root=root(selection.base_joint, model.root.link)),
+                                selection.frames)
         elif as_tree:
             model = chain_as_tree(model, selection.base_joint, selection.frames)
     if model.is_tree and selection.payload is not None:
@@ -168,7 +172,7 @@ def chain_as_tree(model: Model, kind: str, frames: tuple[str, ...] | None = None
         if name not in known:
             raise SelectionError(f"--frames {quoted(name)}: expected tool or a link of the chain: "
                                  f"{listing(list(known), 20)}")
-    return dataclasses.replace(model, parents=tuple(range(-1, n - 1)), root=root(kind),
+    return dataclasses.replace(model, parents=tuple(range(-1, n - 1)), root=root(kind, model.root.link),
                                frames=tuple(Frame(name, *known[name]) for name in names))
 
 
