@@ -655,12 +655,19 @@ def functions(workspaces: list[tuple[Shipped, Workspace]] | None = None) -> list
 
 
 def markdown_table() -> str:
-    """The table of quantities in docs/generated-code.md (a test holds the docs to it)."""
-    lines = ["| quantity | computes | arguments | outputs | `derive emit` |", "|---|---|---|---|---|"]
+    """The table of quantities in docs/generated-code.md (a test holds the docs to it): what each gives
+    on a serial chain and on a tree (docs/trees.md), and what ``derive emit`` does with it."""
+    lines = ["| quantity | computes | arguments | outputs (chains) | outputs (trees) | `derive emit` |",
+             "|---|---|---|---|---|---|"]
     for q in QUANTITIES:
-        outputs = ", ".join(f"`{name}` {shape}" for name, shape in q.outputs)
-        emit = "default" if q.default else "on request" if q.offered else "shipped models only"
+        outputs = ", ".join(f"`{name}` {shape}" for name, shape in q.outputs) if q.chains else "trees only"
+        tree = ", ".join(f"`{name}` {shape}" for name, shape in q.tree_outputs) if q.tree else "chains only"
+        on_chains, on_trees = q.offered and q.chains and q.default, q.offered and q.tree is not None and q.tree_default
+        emit = ("default" if on_chains and on_trees else "default on chains" if on_chains
+                else "default on trees" if on_trees else "on request" if q.offered else "shipped models only")
         arguments = ", ".join(f"[{a}]" if a in OPTIONAL else a for a in q.arguments)
-        lines.append(f"| `{q.name}` | {q.summary} | {arguments} | {outputs} | {emit} |")
+        lines.append(f"| `{q.name}` | {q.summary} | {arguments} | {outputs} | {tree} | {emit} |")
     notes = "; ".join(f"[{a}] only {when}" for a, when in OPTIONAL.items())
-    return "\n".join(lines) + f"\n\nArguments in brackets are there only where they apply: {notes}.\n"
+    return ("\n".join(lines) + f"\n\nArguments in brackets are there only where they apply: {notes}. On a tree the "
+            "state arguments are q, v, a (q, qd, qdd on a fixed root; qdd takes tau in place of a), nv counts the root's "
+            "velocities and the joints', a shape per frame is one output per frame, and there is no payload.\n")

@@ -20,11 +20,12 @@ from derive import catalog
 from derive import kinematics as kin
 from derive.algebra.expr import ExpressionError, parse_expression
 from derive.algebra.messages import clipped, one_line, quoted, shown
+from derive.codegen.names import labelled
 from derive.codegen.output import OutputError, check_target, write_tree
 from derive.codegen.printers.base import UnprintableError
 from derive.models.bounds import ID_PATTERN, is_identifier
 from derive.models.loader import available_models, load
-from derive.models.model import Model, ModelError, coupling, numeric
+from derive.models.model import Model, ModelError, coupling, numeric, tree_parents
 from derive.models.model import ROOT_JOINTS
 from derive.models.selection import (FRICTION_CHOICES, Selection, SelectionError, parse_frames, parse_gravity,
                                      parse_lock, parse_payload, select, split_top_level)
@@ -160,7 +161,7 @@ def cmd_models() -> int:
 
 
 def cmd_show(args) -> int:
-    """derive show MODEL: joints, forms, links and motors of a model."""
+    """derive show MODEL: joints, forms, links and motors of a chain; a tree drawn joint by joint."""
     chosen = selected(args.model, args)
     m = chosen.model
     # names, title and paths are the file's text: escaped (a URDF name may hold a newline or ESC)
@@ -172,6 +173,10 @@ def cmd_show(args) -> int:
     for name, symbols in m.inputs:
         print(f"  argument {name}: {', '.join(s.name for s in symbols)}")
     print(f"  friction: {', '.join(m.friction) or 'none'}")
+    if m.is_tree:
+        _show_tree(m)
+        _show_locked_and_snapped(chosen)
+        return 0
     for n, j in enumerate(m.joints, start=1):
         friction = "".join(f", {t} {getattr(j.friction, t)}" for t in m.friction)
         print(f"  {n}. {clipped(j.name)} ({j.type}, q={j.q}, forms: {', '.join(j.given)}) "
@@ -183,13 +188,59 @@ def cmd_show(args) -> int:
         follower, leader = m.joints[mimic.follower], m.joints[mimic.leader]
         print(f"  mimic: {clipped(follower.name)} follows {clipped(leader.name)}: "
               f"{follower.q} = {sp.sstr(mimic.multiplier * leader.q + mimic.offset)} (no input)")
+    _show_locked_and_snapped(chosen)
+    return 0
+
+
+def _show_locked_and_snapped(chosen) -> None:
+    """The joints a selection held rigid and the numbers it snapped, as ``derive show`` ends."""
     if chosen.locked:
         print("  locked: " + ", ".join(f"{clipped(name, 60)} = {value}" for name, value in chosen.locked))
     if chosen.snapped:
         print(f"  snapped: {len(chosen.snapped)} numbers within {SNAP:g} (relative) of an exact value, taken as it:")
         for where, text, value in chosen.snapped:
             print(f"    {where}: {text} -> {value}")
-    return 0
+
+
+ROOT_KINDS = {"fixed": "fixed (the root link is the world frame)",
+              "free": "free flyer (Pinocchio's JointModelFreeFlyer)",
+              "planar": "planar (Pinocchio's JointModelPlanar, c = cos theta, s = sin theta)"}
+
+
+def _root_names(symbols) -> str:
+    """The root's coordinates as ``derive show`` names them: ``x``, ``qw``, ``wz`` (``base_x`` … in code)."""
+    return ", ".join(s.name.removeprefix("base_") for s in symbols)
+
+
+def _show_tree(m: Model) -> None:
+    """``derive show`` of a tree: the root with its coordinates, nq and nv, then one line per joint
+    in q order, each indented under its parent, then the frames and the joint that carries each."""
+    r, followers = m.root, {mimic.follower: mimic for mimic in m.mimic}
+    n = m.dof - len(followers)
+    body = f", body {clipped(r.link.name)} m={r.link.mass}" if r.link is not None else ""
+    coordinates = f"; q ({_root_names(r.q)}), v ({_root_names(r.v)})" if r.nq else ""
+    mimics = f", {len(followers)} mimic joints with none" if followers else ""
+    print(f"  root: {ROOT_KINDS[r.kind]}{body}{coordinates}; nq {r.nq + n}, nv {r.nv + n} "
+          f"({n} joint coordinates{mimics})")
+    depth: list[int] = []
+    for k, (j, parent) in enumerate(zip(m.joints, tree_parents(m))):
+        depth.append(0 if parent < 0 else depth[parent] + 1)
+        marker = ""
+        if k in followers:
+            mimic = followers[k]
+            offset = sp.sympify(mimic.offset)
+            shift = "" if offset == 0 else f" {'-' if offset.is_negative else '+'}{sp.sstr(abs(offset))}"
+            marker = f" [mimic of {clipped(m.joints[mimic.leader].name)} ×{sp.sstr(mimic.multiplier)}{shift}]"
+        friction = "".join(f", {t} {getattr(j.friction, t)}" for t in m.friction)
+        print(f"    {'  ' * depth[k]}{k + 1}. {clipped(j.name)} ({j.type}, axis {list(j.local.axis)}, "
+              f"q={clipped(j.q)}) body {clipped(j.link.name)} m={j.link.mass}{friction}{marker}")
+    # the output names of catalog's tree fk and jacobian: T_/J_ + the link name, made distinct
+    taken = [i.name for i in catalog.Workspace(m, m.id).tree_inputs("q", "v", "a", "g0")] + ["p"]
+    link_names = [f.name for f in m.frames]
+    print(f"  frames: {len(m.frames)} (outputs of fk and jacobian)")
+    for f, T, J in zip(m.frames, labelled("T_", link_names, taken), labelled("J_", link_names, taken)):
+        on = "the root" if f.joint < 0 else f"{f.joint + 1}. {clipped(m.joints[f.joint].name)}"
+        print(f"    {clipped(f.name)} on {on}: {T}, {J}")
 
 
 def cmd_fk(args) -> int:
