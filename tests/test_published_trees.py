@@ -5,9 +5,10 @@ centroidal) in C, at 100 random states, within 1e-11 (relative to max(1, max|b|)
 model of the same URDF, and the manifest's layout equal to Pinocchio's.  Fast: Solo12 on a free
 flyer (its Octave and CasADi too), Solo12 with --frames naming two links, Solo12 on a fixed root
 with --gravity 1,2,-3, and a two-finger tree whose right finger mimics the left one (the
-independent coordinates: Pinocchio's model projected on them by hand).  Slow: Solo12 on a planar and a fixed root, ANYmal C (links named as
-joints) and Unitree Go1 (snapped numbers) free, TALOS reduced free (32 joints), Baxter on its
-fixed pedestal (both arms and the head; two grippers whose right finger mimics the left one).
+independent coordinates: Pinocchio's model projected on them by hand).  Slow: Solo12 on a planar
+and a fixed root, ANYmal C (links named as joints) and Unitree Go1 (snapped numbers) free, TALOS
+reduced free (32 joints), Baxter on its fixed pedestal (both arms and the head; two grippers
+whose right finger mimics the left one).
 """
 
 from __future__ import annotations
