@@ -25,7 +25,7 @@ from derive.codegen.output import OutputError, check_target, write_tree
 from derive.codegen.printers.base import UnprintableError
 from derive.models.bounds import ID_PATTERN, is_identifier
 from derive.models.loader import available_models, load
-from derive.models.model import Model, ModelError, coupling, numeric, tree_parents
+from derive.models.model import Model, ModelError, NotSerial, coupling, numeric, tree_parents
 from derive.models.model import ROOT_JOINTS
 from derive.models.selection import (FRICTION_CHOICES, Selection, SelectionError, parse_frames, parse_gravity,
                                      parse_lock, parse_payload, select, split_top_level)
@@ -494,7 +494,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "base-parameters":
             return cmd_base_parameters(args)
         return cmd_generate(args.out)
-    except (ModelError, UsageError, SelectionError, OutputError, UnprintableError) as exc:
+    except (ModelError, UsageError, SelectionError, OutputError, UnprintableError, NotSerial) as exc:
         if args.debug:
             raise
         print(f"error: {one_line(str(exc))}", file=sys.stderr)

@@ -49,9 +49,12 @@ def shipped_model(entry):
 
 @pytest.mark.parametrize("entry", MANIFEST, ids=[e["name"] for e in MANIFEST])
 def test_every_shipped_function_has_the_arguments_and_shapes_its_registry_entry_declares(entry):
+    shipped, model = shipped_model(entry)
+    model = shipped.model(model)
+    if model.is_tree:
+        return _tree_entry(entry, model)
     quantity = next(q for q in catalog.QUANTITIES if q.reported == entry["quantity"]
                     and [o["name"] for o in entry["outputs"]] == [name for name, _ in q.outputs])
-    _, model = shipped_model(entry)
     names = [i["name"] for i in entry["inputs"]]
     # p where the model has parameters; g0 and payload only with --gravity / --payload symbolic
     assert names == [a for a in quantity.arguments if a not in catalog.OPTIONAL and (a != "p" or "p" in names)], \
@@ -61,6 +64,28 @@ def test_every_shipped_function_has_the_arguments_and_shapes_its_registry_entry_
         rows, cols = shape.split(" x ")
         b = output["shape"][1] if quantity.name == "base_regressor" else None
         assert output["shape"] == [size(rows, n, m, b), size(cols, n, m, b)], (output, shape)
+
+
+def _tree_entry(entry, model):
+    """A tree function: the chain's arguments with Pinocchio's names on a moving root (qd, qdd -> v, a), no
+    payload; the shapes of ``tree_outputs`` in nv and the frames (one output per frame)."""
+    quantity = catalog.REGISTRY[entry["quantity"]]
+    moving = model.root.kind != "fixed"
+    rename = {"qd": "v", "qdd": "a"} if moving else {"v": "qd", "a": "qdd"}
+    names = [i["name"] for i in entry["inputs"]]
+    expected = [rename.get(a, a) for a in quantity.arguments if a not in catalog.OPTIONAL]
+    assert names == [a for a in expected if a != "p" or "p" in names], (names, quantity.arguments)
+    nv = model.root.nv + model.dof
+    assert (entry["nq"], entry["nv"]) == (model.root.nq + model.dof, nv)
+    per_frame = [shape for _, shape in quantity.tree_outputs if shape.endswith(" per frame")]
+    outputs = [o["shape"] for o in entry["outputs"]]
+    if per_frame:
+        assert len(outputs) == len(model.frames) == len(entry["frames"])
+        declared = [per_frame[0].removesuffix(" per frame")] * len(outputs)
+    else:
+        declared = [shape for _, shape in quantity.tree_outputs]
+    for shape, text in zip(outputs, declared):
+        assert shape == [nv if d == "nv" else int(d) for d in text.split(" x ")], (shape, text)
 
 
 def test_every_shipped_quantity_is_in_the_registry_and_emitted():

@@ -17,7 +17,7 @@ import sympy as sp
 from derive.algebra.expr import parse_expression, symbol
 
 ROOT = Path(__file__).resolve().parents[1]
-SHIPPED = ["puma560", "siciliano_planar2", "thesis_planar2", "thesis_puma"]
+SHIPPED = ["puma560", "siciliano_planar2", "thesis_planar2", "thesis_puma", "walker4"]
 # the worked example of thesis 3.1: theta = (pi/2, pi/2, 0, -pi/2, pi/2, pi/2)
 EXAMPLE = "theta1=pi/2,theta2=pi/2,theta3=0,theta4=-pi/2,theta5=pi/2,theta6=pi/2"
 D3, L2, D4 = symbol("D3"), symbol("L2"), symbol("D4")

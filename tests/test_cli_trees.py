@@ -159,7 +159,6 @@ def test_an_unknown_frame_is_one_error_naming_it(capsys, solo12):
     assert "frames" in line and "'nosuchlink'" in line
 
 
-@pytest.mark.xfail(strict=True, reason="the URDF tree loader names the field 'frames', not the option --frames")
 def test_an_unknown_frame_of_a_urdf_names_the_option(capsys, solo12):
     line = one_error_line(*run(capsys, "show", solo12, "--frames", "nosuchlink")[::2])
     assert "--frames" in line

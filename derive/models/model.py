@@ -271,10 +271,14 @@ class Model:
         return dict(self.values)
 
 
+class NotSerial(ValueError):
+    """A serial-chain derivation asked of a tree (the command line reports it as bad input)."""
+
+
 def serial(model: Model, what: str = "this derivation") -> Model:
     """``model``, refused when it is a tree (see :attr:`Model.is_tree`): for the serial-chain derivations."""
     if model.is_tree:
-        raise ValueError(f"{model.id}: {what} is for serial chains on a fixed base; this model is a tree "
+        raise NotSerial(f"{model.id}: {what} is for serial chains on a fixed base; this model is a tree "
                          f"(root joint {model.root.kind})")
     return model
 

@@ -172,10 +172,10 @@ def load_urdf_tree(path: str | Path, base: str | None = None, model_id: str | No
     names = tuple(leaves) if frames is None else tuple(frames)
     for name in names:
         if name not in carried:
-            r.fail("frames", f"no link {quoted(name)} below the base link {quoted(base)}; links: "
+            r.fail("--frames", f"no link {quoted(name)} below the base link {quoted(base)}; links: "
                    f"{listing(list(carried))}")
     if len(set(names)) != len(names):
-        r.fail("frames", "a link is named twice")
+        r.fail("--frames", "a link is named twice")
     frame_objs = tuple(Frame(name, carried[name][0] - 1, Matrix(carried[name][1])) for name in names)
     index = {j.name: k for k, j in enumerate(moving)}
     mimic = tuple(Mimic(index[name], index[leader], multiplier, offset)
