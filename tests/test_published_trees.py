@@ -19,7 +19,9 @@ from reference.trees import TOLERANCE, TreeCase, build, check_every_quantity, ch
     measure_octave, summary
 
 SOLO = "solo_description/robots/solo12.urdf"
-SOLO_FREE = TreeCase("solo12_free", SOLO, "free")
+# the edit loop's case: the quantities of the recursions (kinematics, RNEA, CRBA, centroidal); every
+# quantity of Solo12 on a free root is the slow case below, and walker4 (generated/) runs them all
+SOLO_FREE = TreeCase("solo12_free", SOLO, "free", quantities=("fk", "jacobian", "tau", "M", "com", "centroidal"))
 SOLO_FRAMES = TreeCase("solo12_frames", SOLO, "free", frames=("FL_FOOT", "base_link"), quantities=("fk", "jacobian"))
 BAXTER = TreeCase("baxter_fixed", "baxter_description/urdf/baxter.urdf", "fixed")
 
@@ -27,7 +29,10 @@ CASES = [
     SOLO_FREE,
     SOLO_FRAMES,
     # on a fixed root gravity is given in the world frame (the root link's)
-    TreeCase("solo12_gravity", SOLO, "fixed", gravity=(1.0, 2.0, -3.0), quantities=("tau", "nle", "g", "qdd")),
+    TreeCase("solo12_gravity", SOLO, "fixed", gravity=(1.0, 2.0, -3.0), quantities=("tau", "g")),
+    pytest.param(TreeCase("solo12_free_all", SOLO, "free"), marks=pytest.mark.slow),
+    pytest.param(TreeCase("solo12_gravity_all", SOLO, "fixed", gravity=(1.0, 2.0, -3.0),
+                          quantities=("tau", "nle", "g", "qdd")), marks=pytest.mark.slow),
     pytest.param(TreeCase("solo12_planar", SOLO, "planar"), marks=pytest.mark.slow),
     pytest.param(TreeCase("solo12_fixed", SOLO, "fixed"), marks=pytest.mark.slow),
     pytest.param(TreeCase("anymal_c_free", "anymal_c_simple_description/urdf/anymal.urdf"), marks=pytest.mark.slow),
