@@ -62,16 +62,19 @@ class Workspace:
 
     @cached_property
     def base_parameters(self) -> BaseParameters:
-        if not self.model.mimic:
-            return base_parameters(self.model)
-        # mimic joints: the identifiable combinations of the regressor in the independent coordinates
+        model = self.model
+        if not model.mimic and not model.is_tree:
+            return base_parameters(model)
+        # a tree: its own regressor, by the numeric rank (a moving root's orientation drawn on its sphere
+        # or circle); mimic joints: the identifiable combinations in the independent coordinates
         work = Program()
-        Y, pi = regressor(self.model, work)
-        _, follow = coupling(self.model)
+        Y, pi = dt.regressor(self.tree, work) if model.is_tree else regressor(model, work)
+        if not model.mimic:
+            return base_parameters(model, derived=(Y, pi, work), method="numeric")
+        G, follow = tree_coupling(model) if model.is_tree else coupling(model)
         reduced = Program()
         reduced.assignments.extend((s, e.xreplace(follow)) for s, e in work.assignments)
-        return base_parameters(self.model, derived=(coupled_matrix("rows", self.model, Y), pi, reduced),
-                               method="numeric")
+        return base_parameters(model, derived=(G.T * Y.xreplace(follow), pi, reduced), method="numeric")
 
     @cached_property
     def tree(self) -> Tree:
@@ -417,6 +420,38 @@ _tree_centroidal = _tree_recorded("centroidal", dt.centroidal_map, ("q",), "Ag",
                                   "computeCentroidalMap).")
 
 
+def _tree_function(ws: Workspace, quantity: str, doc: str, output: str, matrix, program: Program) -> Function:
+    """A tree Function of (q, v, a, g0, p).  Mimic followers' q, v, a are put in here already, so that the
+    inputs are the independent coordinates; :func:`tree_coupled` then maps the rows (Gᵀ Y)."""
+    _, follow = tree_coupling(ws.model)
+    assignments = tuple((s, e.xreplace(follow)) for s, e in program.assignments)
+    return Function(ws.name(quantity), ws.model.id, quantity, doc, ws.tree_inputs("q", "v", "a", "g0"),
+                    (Output(output, Matrix(sp.Matrix(matrix).xreplace(follow))),), assignments)
+
+
+def _tree_regressor(ws: Workspace) -> list[Function]:
+    program = Program()
+    value, pi = dt.regressor(ws.tree, program)
+    root = "the root body's (XX0 ... M0, root frame) first, then " if ws.tree.nr else ""
+    doc = (f"Dynamic regressor Y(q, v, a) of a tree, {value.rows} x {value.cols}: tau = Y pi, linear in the standard "
+           f"parameters pi, ten per body: {root}each joint body's in its joint frame (XX..ZZ about the frame "
+           f"origin, MX..MZ = m c, M{'; then joint friction FV, FC, OFF' if ws.model.friction else ''}): "
+           f"pi = ({', '.join(s.name for s in pi)}).{_ROOT_ROWS} {_tree_doc(ws)}" + friction_note(ws.model))
+    return [_tree_function(ws, "regressor", doc, "Y", value, program)]
+
+
+def _tree_base_regressor(ws: Workspace) -> list[Function]:
+    program = Program()
+    Y, _ = dt.regressor(ws.tree, program)
+    bp = ws.base_parameters
+    value = Y.extract(list(range(Y.rows)), list(bp.columns))
+    doc = (f"Base regressor Yb(q, v, a) of a tree, {value.rows} x {value.cols}: tau = Yb beta, beta the {bp.count} "
+           f"base parameters (identifiable combinations of the standard parameters of the regressor, found by its "
+           f"numeric rank at random states; formulas in base_parameters.md): "
+           f"beta = ({', '.join(s.name for s in bp.base)}).{_ROOT_ROWS} {_tree_doc(ws)}")
+    return [_tree_function(ws, "base_regressor", doc, "Yb", value, program)]
+
+
 def _tree_qdd(ws: Workspace) -> list[Function]:
     model, tree = ws.model, ws.tree
     n_c = len(ws.state()["v"][1])
@@ -524,9 +559,11 @@ QUANTITIES: tuple[Quantity, ...] = (
              "centre of mass (trees)", ("q", "p"), (), None, offered=True, tree=_tree_centroidal,
              tree_outputs=(("Ag", "6 x nv"),), tree_default=True, tree_coupling="columns"),
     Quantity("regressor", "dynamics", "dynamic regressor: tau = Y pi, pi the standard inertial parameters",
-             ("q", "qd", "qdd", "g0", "p"), (("Y", "n x 10n+2m+f"),), _regressor, offered=True, coupling="rows"),
+             ("q", "qd", "qdd", "g0", "p"), (("Y", "n x 10n+2m+f"),), _regressor, offered=True, coupling="rows",
+             tree=_tree_regressor, tree_outputs=(("Y", "nv x len(pi)"),), tree_coupling="rows"),
     Quantity("base_regressor", "dynamics", "base regressor: tau = Yb beta, beta the base parameters",
-             ("q", "qd", "qdd", "g0", "p"), (("Yb", "n x b"),), _base_regressor, offered=True, coupling="rows"),
+             ("q", "qd", "qdd", "g0", "p"), (("Yb", "n x b"),), _base_regressor, offered=True, coupling="rows",
+             tree=_tree_base_regressor, tree_outputs=(("Yb", "nv x b"),), tree_coupling="rows"),
     Quantity("dtau_dq", "dynamics", "partial derivatives d tau / d q", ("q", "qd", "qdd", "g0", "payload", "p"),
              (("dtau_dq", "n x n"),), _dtau_dq, offered=True, value=dtau_dq, coupling="both"),
     Quantity("dtau_dqd", "dynamics", "partial derivatives d tau / d qd", ("q", "qd", "qdd", "g0", "payload", "p"),

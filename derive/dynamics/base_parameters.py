@@ -112,12 +112,19 @@ def _inputs(model: Model) -> list[sp.Symbol]:
     return [s for _, symbols in model.inputs for s in symbols]
 
 
+def _state(model: Model) -> list[sp.Symbol]:
+    """What the states give values to: a moving root's q, the joints' q, then v (q̇) and a (q̈) alike,
+    then :func:`_inputs`."""
+    r = model.root
+    return (list(r.q) + list(model.q) + list(r.v) + list(model.qd) + list(r.a) + list(model.qdd)
+            + _inputs(model))
+
+
 def _constants(program: Program, Y: sp.Matrix, model: Model) -> list[sp.Symbol]:
     """The symbols Y depends on besides the state and the program's names (L1, g of the thesis arm)."""
     assignments = program.needed(list(Y))
     free = set().union(*(e.free_symbols for _, e in assignments), *(e.free_symbols for e in Y))
-    state = set(model.q) | set(model.qd) | set(model.qdd) | set(_inputs(model))
-    return sorted(free - {s for s, _ in assignments} - state, key=lambda s: s.name)
+    return sorted(free - {s for s, _ in assignments} - set(_state(model)), key=lambda s: s.name)
 
 
 def _exact(model, program, Y, pi, seed):
@@ -157,7 +164,7 @@ def _numeric(model, program, Y, pi, seed):
     on every machine: no BLAS kernel or libm whose last bits vary by CPU takes part, and
     the residuals of dependent columns (about 1e-38) are far from the tolerance.
     """
-    state = list(model.q) + list(model.qd) + list(model.qdd) + _inputs(model)
+    state = _state(model)
     other = _constants(program, Y, model)
     if other:
         raise ValueError(f"{model.id}: base parameters need exact constants or numeric values for "
@@ -167,8 +174,8 @@ def _numeric(model, program, Y, pi, seed):
     n = len(pi)
     with mpmath.workdps(WORKING_DIGITS):
         W = []  # stacked rows of Y at the random states
-        for _ in range(3 * (-(-n // model.dof)) + 10):
-            values = f(*(mpmath.mpf(rng.uniform(-math.pi, math.pi)) for _ in state))
+        for _ in range(3 * (-(-n // (model.root.nv + model.dof))) + 10):
+            values = f(*_drawn(model, rng, len(state)))
             W += [values[i * n:(i + 1) * n] for i in range(Y.rows)]
         cols = [[row[d] for row in W] for d in range(n)]
         norms = [mpmath.sqrt(mpmath.fdot(c, c)) for c in cols]
@@ -203,6 +210,23 @@ def _numeric(model, program, Y, pi, seed):
     for i, b in enumerate(columns):
         coeff[i, b] = sp.Integer(1)
     return tuple(columns), coeff, zero
+
+
+def _drawn(model: Model, rng: random.Random, count: int) -> list:
+    """Values of the :func:`_state` at one random state: each uniform in [−π, π] (chains: as they always
+    were drawn), except a moving root's orientation, which must be one (the regressor assumes it; rows
+    at other values are those of no state): the quaternion of a free root a unit one, from a normal
+    4-vector; (cos θ, sin θ) of a planar root, θ uniform.  In the working precision of the caller."""
+    values = [mpmath.mpf(rng.uniform(-math.pi, math.pi)) for _ in range(count)]
+    kind = model.root.kind
+    if kind == "free":
+        quaternion = [mpmath.mpf(rng.gauss(0, 1)) for _ in range(4)]
+        norm = mpmath.sqrt(mpmath.fdot(quaternion, quaternion))
+        values[3:7] = [x / norm for x in quaternion]
+    elif kind == "planar":
+        theta = values[2]
+        values[2:4] = [mpmath.cos(theta), mpmath.sin(theta)]
+    return values
 
 
 def base_regressor(model: Model, program: Program | None = None,
@@ -240,6 +264,8 @@ class _Evaluator:
         return DomainMatrix(rows, (len(rows), self.shape[1]), self.domain)
 
     def _state(self, rng: random.Random):
+        if self.model.root.nv:  # no rational draw of its orientation here: the numeric route is taken
+            raise Inexact(f"{self.model.id}: a {self.model.root.kind} root is sampled numerically")
         K, env, trig = self.domain, {}, {}
         for joint in self.model.joints:
             if joint.type == "revolute":

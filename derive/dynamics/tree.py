@@ -20,6 +20,11 @@ the joints and the depth of the tree, never with the products of its branches:
   Jacobian, and Ag (6 × nv): the momentum (linear, then angular about the centre of mass, world
   axes) of v, as Pinocchio's ``computeCentroidalMap``.  The root body counts only when the root
   moves (a fixed root's body is the world's, as in Pinocchio).
+* ``regressor``: τ = Y π, linear in ten standard parameters per body (the root body's first when the
+  root moves; Khalil's names, as :mod:`derive.dynamics.regressor` on chains): the RNEA's own outward
+  pass, then each body's ten unit wrenches carried to its ancestors' rows and the root's, so a row
+  of another branch is an exact zero.  Pinocchio's ``computeJointTorqueRegressor``, column by column,
+  where the joint frames are the URDF's.
 """
 
 from __future__ import annotations
@@ -29,13 +34,17 @@ from typing import NamedTuple
 
 import sympy as sp
 
+from derive.algebra.exact import substitute
 from derive.algebra.geometry import rot, skew
 from derive.algebra.program import Program
 from derive.algebra.spatial import link_inertia, screw, wrench_to_parent
 from derive.dynamics.chain import JointSteps, Step
 from derive.dynamics.forward_dynamics import SINGULAR_PIVOT
+from derive.dynamics.friction import columns as friction_columns
 from derive.dynamics.friction import joint_friction
 from derive.dynamics.newton_euler import CLASSICAL, LinkVectors, body_wrench
+from derive.dynamics.regressor import NAMES
+from derive.dynamics.regressor import parameter_symbols as chain_parameter_symbols
 from derive.kinematics import tree as kt
 from derive.models.model import Link, Model, joint_frame_link, tree_parents
 
@@ -147,22 +156,8 @@ def inverse_dynamics(tree: Tree, v=None, a=None, gravity=None, program: Program 
     dv, da = velocities(model)
     v = list(dv if v is None else v)
     a = list(da if a is None else a)
-    g = sp.Matrix(model.gravity if gravity is None else gravity)
     keep = _keep(program)
-    base, _ = kt.world_poses(model, program) if nr else (None, None)
-    if nr:
-        V0 = tree.root_S * sp.Matrix(v[:nr])
-        A0 = tree.root_S * sp.Matrix(a[:nr])
-        w0, vl0 = keep(V0[:3, :]), V0[3:, :]
-        root = LinkVectors(w0, keep(A0[:3, :]), keep(A0[3:, :] + w0.cross(vl0) - base.R.T * g))
-    else:
-        root = CLASSICAL.base(g)
-    motion = []
-    for i, joint in enumerate(model.joints):
-        parent = root if tree.parents[i] < 0 else motion[tree.parents[i]]
-        rates = (v[nr + i], None, a[nr + i])
-        at_home = CLASSICAL.at_home(parent, tree.steps[i].home, False, keep)
-        motion.append(CLASSICAL.across_joint(at_home, tree.steps[i].motion, joint, tree.S[i], rates, keep))
+    root, motion = outward_pass(tree, v, a, gravity, program)
     carried: list[list[sp.Matrix]] = [[] for _ in model.joints]
     on_root: list[sp.Matrix] = []
     tau = sp.zeros(tree.nv, 1)
@@ -386,3 +381,124 @@ def centroidal_map(tree: Tree, program: Program | None = None) -> sp.Matrix:
         for k in range(nr):
             A[:, k] = column(base.R, base.p, keep(F0[:, k]))
     return A
+
+
+def outward_pass(tree: Tree, v, a, gravity=None, program: Program | None = None):
+    """The outward pass of :func:`inverse_dynamics` and :func:`regressor`: (the root's motion, or the
+    fixed base's at −g; each joint body's), :class:`LinkVectors` in their own frames, recorded in that
+    order, for the generalised velocities ``v`` and accelerations ``a`` (nv each)."""
+    model, nr = tree.model, tree.nr
+    g = sp.Matrix(model.gravity if gravity is None else gravity)
+    keep = _keep(program)
+    base, _ = kt.world_poses(model, program) if nr else (None, None)
+    if nr:
+        V0 = tree.root_S * sp.Matrix(v[:nr])
+        A0 = tree.root_S * sp.Matrix(a[:nr])
+        w0, vl0 = keep(V0[:3, :]), V0[3:, :]
+        root = LinkVectors(w0, keep(A0[:3, :]), keep(A0[3:, :] + w0.cross(vl0) - base.R.T * g))
+    else:
+        root = CLASSICAL.base(g)
+    motion = []
+    for i, joint in enumerate(model.joints):
+        parent = root if tree.parents[i] < 0 else motion[tree.parents[i]]
+        rates = (v[nr + i], None, a[nr + i])
+        at_home = CLASSICAL.at_home(parent, tree.steps[i].home, False, keep)
+        motion.append(CLASSICAL.across_joint(at_home, tree.steps[i].motion, joint, tree.S[i], rates, keep))
+    return root, motion
+
+
+# --- the regressor: τ = Y π ----------------------------------------------------------------------
+
+
+def parameter_symbols(tree: Tree) -> tuple[sp.Symbol, ...]:
+    """π of a tree, in the order of Y's columns: with a moving root, its body's ten parameters first
+    (XX0 … M0, in the root frame), then each joint body's (XXj … Mj, j = 1 … n, in joint j's frame),
+    then the friction terms that act (FVj, FCj, OFFj), as :func:`derive.dynamics.regressor.
+    parameter_symbols` names them: a name the model already uses takes the suffix ``_pi``."""
+    model = tree.model
+    joints = chain_parameter_symbols(model)
+    if not tree.nr:
+        return joints
+    taken = {s.name for s in model.parameters + model.q + model.qd + model.qdd} | {s.name for s, _ in model.values}
+    root = []
+    for stem in NAMES:
+        name = f"{stem}0"
+        while name in taken:
+            name += "_pi"
+        root.append(sp.Symbol(name, real=True))
+    return tuple(root) + joints
+
+
+def _ten(body: Body) -> list[sp.Expr]:
+    """A body's ten standard parameters in Khalil's order (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M)."""
+    I, h = body.I, body.h
+    return [I[0, 0], I[0, 1], I[0, 2], I[1, 1], I[1, 2], I[2, 2], h[0], h[1], h[2], body.m]
+
+
+def parameter_values(tree: Tree) -> dict[sp.Symbol, sp.Expr]:
+    """π of :func:`parameter_symbols` for this model: its bodies' parameters and friction coefficients
+    (the model's named values put in)."""
+    model = tree.model
+    bodies = ((tree.root_body,) if tree.nr else ()) + tree.bodies
+    values = [e for body in bodies for e in _ten(body)]
+    values += [getattr(model.joints[k - 1].friction, term) for _, k, term, _ in friction_columns(model)]
+    named = dict(model.values)
+    return {s: substitute(sp.sympify(e), named) for s, e in zip(parameter_symbols(tree), values)}
+
+
+def _unit(k: int) -> Body:
+    """The body whose k-th parameter (Khalil's order) is one and every other zero."""
+    e = [sp.Integer(int(j == k)) for j in range(10)]
+    xx, xy, xz, yy, yz, zz, mx, my, mz, m = e
+    return Body(m, sp.Matrix([mx, my, mz]), sp.Matrix([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+
+
+UNIT_BODIES = tuple(_unit(k) for k in range(10))
+
+
+def unit_wrenches(motion: LinkVectors, keep=lambda M: sp.Matrix(M)) -> sp.Matrix:
+    """6 × 10: the body wrench of :func:`derive.dynamics.newton_euler.body_wrench` for each of the ten
+    standard parameters alone (it is linear in them), so a body's wrench is this times its ten."""
+    return keep(sp.Matrix.hstack(*(body_wrench(_spatial(u), motion.w, motion.wd, motion.acc, keep)
+                                   for u in UNIT_BODIES)))
+
+
+def _carried(steps: JointSteps, K: sp.Matrix) -> sp.Matrix:
+    """Each column of K (wrenches in a joint's frame) in its parent's frame."""
+    return sp.Matrix.hstack(*(wrench_to_parent(steps, K[:, c]) for c in range(K.cols)))
+
+
+def regressor(tree: Tree, program: Program | None = None) -> tuple[sp.Matrix, tuple[sp.Symbol, ...]]:
+    """(Y, π): τ = Y π exactly, Y nv × len(π), for the model's q, v, a and gravity (π:
+    :func:`parameter_symbols`; friction columns where the model's friction acts, as on chains).
+
+    The motion is :func:`inverse_dynamics`' own (recorded alike).  Each body's ten unit wrenches are
+    carried to every joint above it, τ_j = S_jᵀ F, and to the root rows, S_0ᵀ F: the cost grows
+    with the joints times the depth of the tree.  A body adds to the rows of its ancestors only, so
+    the entries of a joint off its path are exact zeros.
+    """
+    model, nr, n = tree.model, tree.nr, tree.model.dof
+    keep = _keep(program)
+    v, a = velocities(model)
+    root, motion = outward_pass(tree, v, a, None, program)
+    friction = friction_columns(model)
+    first = 10 if nr else 0  # the root body's columns
+    Y = sp.zeros(tree.nv, first + 10 * n + len(friction))
+    for i in range(n):
+        cols = slice(first + 10 * i, first + 10 * i + 10)
+        K = unit_wrenches(motion[i], keep)
+        j = i
+        while True:
+            Y[nr + j, cols] = tree.S[j].T * K
+            if tree.parents[j] < 0 and not nr:
+                break
+            K = keep(_carried(tree.steps[j], K))
+            if tree.parents[j] < 0:
+                Y[:nr, cols] = tree.root_S.T * K
+                break
+            j = tree.parents[j]
+    if nr:
+        Y[:nr, :10] = tree.root_S.T * unit_wrenches(root, keep)
+    for c, (_, _, _, column) in enumerate(friction):
+        Y[nr:, first + 10 * n + c] = column
+    return Y, parameter_symbols(tree)
