@@ -22,7 +22,7 @@ from derive.algebra.program import Program, lambdify
 from derive.dynamics import tree as dt
 from derive.dynamics.base_parameters import Inexact, base_parameters
 from derive.dynamics.regressor import NAMES
-from derive.models.model import tree_coupling
+from derive.models.model import Friction, tree_coupling
 from derive.models.tree import load_urdf_tree
 
 pin = pytest.importorskip("pinocchio")
@@ -415,3 +415,25 @@ def _program(fn) -> Program:
     program = Program()
     program.assignments.extend(fn.assignments)
     return program
+
+
+def test_friction_columns_follow_the_bodies(small):
+    """FVj, FCj, OFFj after the bodies' columns, in joint j's row only: Y π = τ with the friction in."""
+    model = load_urdf_tree(small, root_joint="free").model
+    joints = tuple(dataclasses.replace(j, friction=Friction(sp.Rational(k + 1, 10), sp.Rational(k + 2, 7),
+                                                            sp.Rational(-k, 9)))
+                   for k, j in enumerate(model.joints))
+    model = dataclasses.replace(model, joints=joints, friction=("viscous", "coulomb", "offset"))
+    tree = dt.Tree.of(model)
+    program, recorded = Program(), Program()
+    Y, pi = dt.regressor(tree, program)
+    assert [s.name for s in pi[50:]] == [f"{t}{j}" for j in range(1, 5) for t in ("FV", "FC", "OFF")]
+    assert Y[:, 50:] == sp.Matrix.vstack(sp.zeros(6, 12), sp.Matrix(sp.BlockDiagMatrix(
+        *[sp.Matrix([[j.qd, sp.sign(j.qd), 1]]) for j in model.joints])))
+    tau = lambdify(recorded, _arguments(model), dt.inverse_dynamics(tree, program=recorded))
+    f = lambdify(program, _arguments(model), Y)
+    values = dt.parameter_values(tree)
+    p = np.array([float(values[s]) for s in pi])
+    for q, v, a in _states(_pinocchio(small, "free")[0], "free", np.random.default_rng(2), 5):
+        x = [*q, *v, *a]
+        assert _relative(np.asarray(f(*x), float) @ p, np.asarray(tau(*x), float).ravel()) <= 1e-12
