@@ -445,7 +445,8 @@ def cmd_base_parameters(args) -> int:
     """derive base-parameters ROBOT: the base parameters report."""
     from derive.reports.base_parameters import markdown
 
-    print(markdown(numeric(selected(args.robot, args).model)), end="")
+    model = numeric(selected(args.robot, args).model)
+    print(markdown(model, catalog.Workspace(model, model.id).base_parameters), end="")
     return 0
 
 

@@ -15,6 +15,7 @@ import sympy as sp
 from derive.dynamics.base_parameters import (NUMERIC_DIGITS, NUMERIC_TOLERANCE, BaseParameters,
                                              base_parameters)
 from derive.dynamics.regressor import parametrised, regressor
+from derive.dynamics.tree import Tree, parameter_values
 from derive.models.model import Model
 from derive.reports.notation import thesis_dynamics_text
 
@@ -51,7 +52,10 @@ def latex_name(symbol: sp.Symbol) -> str:
 def markdown(model: Model, bp: BaseParameters | None = None) -> str:
     """generated/<model>/base_parameters.md: the grouping, and β in the model's own notation."""
     bp = base_parameters(model) if bp is None else bp
-    _, _, values = parametrised(model)
+    if model.is_tree:  # the bodies of a tree (the root's first, where it moves) and their values
+        values = parameter_values(Tree.of(model))
+    else:
+        _, _, values = parametrised(model)
     own = bp.values(values)
     regrouped = [k for k, b in enumerate(bp.base) if len(bp.terms[k]) > 1]
     geometry = sorted(set().union(*(c.free_symbols for t in bp.terms for _, c in t)), key=str)
@@ -64,6 +68,7 @@ def markdown(model: Model, bp: BaseParameters | None = None) -> str:
         "",
         "Standard parameters π, per link j in the joint frame: XXj … ZZj inertia about the joint origin, "
         "MXj MYj MZj the first moment m·c, Mj the mass; IAj, MAj a motor's rotor inertia and mass. "
+        + ("j = 0 is the root link's body, in the root frame (a moving root's). " if model.is_tree else "")
         + ("FVj, FCj, OFFj the joint's viscous and Coulomb friction and its torque offset. " if model.friction
            else "")
         + "A base parameter that absorbs others carries Khalil's R (ZZR1).  "
