@@ -423,12 +423,9 @@ _tree_centroidal = _tree_recorded("centroidal", dt.centroidal_map, ("q",), "Ag",
 
 
 def _tree_function(ws: Workspace, quantity: str, doc: str, output: str, matrix, program: Program) -> Function:
-    """A tree Function of (q, v, a, g0, p).  Mimic followers' q, v, a are put in here already, so that the
-    inputs are the independent coordinates; :func:`tree_coupled` then maps the rows (Gᵀ Y)."""
-    _, follow = tree_coupling(ws.model)
-    assignments = tuple((s, e.xreplace(follow)) for s, e in program.assignments)
+    """A tree Function of (q, v, a, g0, p) (:func:`tree_coupled` then maps mimic followers: Gᵀ Y)."""
     return Function(ws.name(quantity), ws.model.id, quantity, doc, ws.tree_inputs("q", "v", "a", "g0"),
-                    (Output(output, Matrix(sp.Matrix(matrix).xreplace(follow))),), assignments)
+                    (Output(output, Matrix(matrix)),), tuple(program.assignments))
 
 
 def _tree_regressor(ws: Workspace) -> list[Function]:
