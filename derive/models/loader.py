@@ -23,7 +23,7 @@ import sympy as sp
 
 from derive.algebra import geometry as g
 from derive.algebra import quaternion as quat
-from derive.algebra.exact import vanishes
+from derive.algebra.exact import compose, vanishes
 from derive.algebra.expr import ExpressionError, NumberText, parse_expression, symbol
 from derive.algebra.messages import clipped, listing, one_line, quoted, shown
 from derive.models.bounds import (ID_PATTERN, MAX_DOF, MAX_NAMES, MAX_TOML_BYTES, is_identifier,
@@ -226,7 +226,7 @@ class _Reader:
             p = index[parent] if parent else -1
             index[r["name"]] = k
             lf = r["local"]
-            H = (world[p] if p >= 0 else sp.eye(4)) * sp.Matrix(lf.home)
+            H = compose(world[p] if p >= 0 else sp.eye(4), lf.home)
             world.append(H)
             parents.append(p)
             joints.append(Joint(r["name"], r["type"], r["q"], r["qd"], r["qdd"], lf,

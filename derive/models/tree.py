@@ -31,6 +31,7 @@ from pathlib import Path
 
 import sympy as sp
 
+from derive.algebra.exact import compose
 from derive.algebra.expr import symbol
 from derive.algebra.messages import listing, one_line, quoted
 from derive.models.bounds import MAX_DOF, MAX_FILE_BYTES, identifier_from, positive_semidefinite_numeric, read_model_file
@@ -163,7 +164,7 @@ def load_urdf_tree(path: str | Path, base: str | None = None, model_id: str | No
         if turn is not None and turn[0].is_Rational and turn[0] < 0:
             turn = -turn
         local = LocalForm(Matrix(j.axis), Matrix(home[:3, 3]), Matrix(home[:3, :3]), Matrix(turn))
-        H = (world[parent] if parent >= 0 else sp.eye(4)) * home
+        H = compose(world[parent] if parent >= 0 else sp.eye(4), home)  # bounded, as the chain reader's
         world.append(H)
         model_joints.append(Joint(j.name, MOVING[j.type], symbol(f"q{k}"), symbol(f"qd{k}"), symbol(f"qdd{k}"),
                                   local, BaseForm(Matrix(H[:3, :3] * j.axis), Matrix(H[:3, 3])), None,
