@@ -21,5 +21,8 @@ Modules, one concept each:
 - :mod:`reference.chains`: model texts: the R-P-R chain with motors, seeded random chains, the
   generic n-joint chain of the cost guard.
 - :mod:`reference.strategies`: hypothesis strategies of random chains, and their TOML text.
+- :mod:`reference.trees`: URDF trees as text (the branchy tree of the tree tests, the humanoids of
+  ``bench/trees.py``) and their motion from that text alone: link poses, rates by central differences
+  along q ⊕ v t (free-flyer and planar roots), kinetic energy, centre of mass, centroidal momentum.
 - :mod:`reference.compare`: the relative error every comparison reports.
 """
