@@ -56,6 +56,7 @@ bench: $(STAMP)
 	$(PY) bench/speed.py
 	$(PY) bench/scaling.py
 	$(PY) bench/cost.py
+	$(PY) bench/trees.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info build
