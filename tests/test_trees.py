@@ -19,6 +19,8 @@ inertias with products, so that every number derive reads is exact.
   energy of the links, J v of every frame its angular velocity and the velocity of its origin,
   the centre of mass is the links', Jcom v is the rate of derive's own centre of mass, and Ag v
   the links' linear and angular momentum (the linear part = total mass · Jcom v).
+- **An expected failure** (strict): a generic URDF chain read as a tree should have the chain
+  reader's joints; the tree reader's home poses in the root frame grow without bound instead.
 """
 
 from __future__ import annotations
@@ -276,9 +278,8 @@ def test_a_generic_urdf_chain_read_as_a_tree_has_the_chain_readers_joints(tmp_pa
     path.write_text(humanoid_text(4, limbs=("arm",)))
     tree, chain = load_urdf_tree(path).model, load_urdf(path).model
     assert [j.name for j in tree.joints] == [j.name for j in chain.joints]
-    assert [j.local for j in tree.joints] == [j.local for j in chain.joints]
-    assert [j.link for j in tree.joints] == [j.link for j in chain.joints]
-    assert [j.base for j in tree.joints] == [j.base for j in chain.joints]
+    for form in ("local", "link", "base"):  # the names of the joints that differ (their forms are long)
+        assert [a.name for a, b in zip(tree.joints, chain.joints) if getattr(a, form) != getattr(b, form)] == [], form
 
 
 # --- LTDL ----------------------------------------------------------------------------------------
