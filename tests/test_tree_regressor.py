@@ -113,7 +113,7 @@ def _relative(got, want) -> float:
 # --- names, layout, structure ---------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kind", ["fixed", "free", "planar"])
+@pytest.mark.parametrize("kind", ["fixed", "free", pytest.param("planar", marks=pytest.mark.slow)])
 def test_parameters_names_order_and_shape(small, kind):
     model = load_urdf_tree(small, root_joint=kind).model
     tree = dt.Tree.of(model)
@@ -206,8 +206,8 @@ def _symbolic(tree: dt.Tree, pi) -> dt.Tree:
     return dataclasses.replace(tree, bodies=tuple(bodies))
 
 
-@pytest.mark.parametrize("kind,motion", [("free", "named"), ("planar", "named"), ("fixed", "named"),
-                                         ("fixed", "closed")])
+@pytest.mark.parametrize("kind,motion", [("free", "named"), pytest.param("planar", "named", marks=pytest.mark.slow),
+                                         ("fixed", "named"), ("fixed", "closed")])
 def test_regressor_times_parameters_is_tau_symbolically(small, kind, motion):
     """Y π − τ expands to exactly 0 for symbolic π (every body's ten parameters symbols).  Both are
     recorded in one program after the same outward pass (its values named alike, see the test above);
@@ -320,7 +320,8 @@ def workspaces(tmp_path_factory):
     return get
 
 
-@pytest.mark.parametrize("kind", [pytest.param("free", marks=pytest.mark.slow), "planar", "fixed"])
+@pytest.mark.parametrize("kind", [pytest.param("free", marks=pytest.mark.slow),
+                                  pytest.param("planar", marks=pytest.mark.slow), "fixed"])
 def test_base_parameters_of_a_small_tree(workspaces, kind):
     """(the free root's numeric route takes ~10 s: slow; the planar one covers a moving root)"""
     path, ws = workspaces(kind)
@@ -378,6 +379,7 @@ def test_catalog_offers_both_on_trees(workspaces, kind):
     assert Y_fn.nv == nv and Y_fn.nq == model.root.nq + 4
 
 
+@pytest.mark.slow  # the published pincer of test_published_trees covers mimic joints on trees in the fast set
 def test_mimic_joints_take_the_rows_rule(tmp_path):
     """b_elbow follows b_arm: Y and Y_b are functions of the independent coordinates, and Gᵀ τ = (Gᵀ Y) π
     = Y_b β at random states."""
