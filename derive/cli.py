@@ -52,7 +52,7 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="derive", description=(
-        "Symbolic kinematics and dynamics of serial robot chains, emitted as checked code."))
+        "Symbolic kinematics and dynamics of serial robot chains and trees, emitted as checked code."))
     p.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True, parser_class=_Parser)
     # which chain of a robot: one set of options, the same for every command that takes a robot
