@@ -362,10 +362,15 @@ def _tree_doc(ws: Workspace) -> str:
     return f"{text} Gravity in the world frame."
 
 
-def _frame_outputs(ws: Workspace, prefix: str, matrices) -> tuple[Output, ...]:
+def frame_output_names(ws: Workspace, prefix: str) -> tuple[str, ...]:
+    """The array names of a tree's per-frame outputs: ``prefix`` (``T_``, ``J_``) and each frame's link
+    name, made portable and distinct from each other and from the arguments."""
     taken = [i.name for i in ws.tree_inputs("q", "v", "a", "g0")] + ["p"]
-    names = labelled(prefix, [f.name for f in ws.model.frames], taken)
-    return tuple(Output(n, Matrix(M)) for n, M in zip(names, matrices))
+    return labelled(prefix, [f.name for f in ws.model.frames], taken)
+
+
+def _frame_outputs(ws: Workspace, prefix: str, matrices) -> tuple[Output, ...]:
+    return tuple(Output(n, Matrix(M)) for n, M in zip(frame_output_names(ws, prefix), matrices))
 
 
 def _tree_fk(ws: Workspace) -> list[Function]:

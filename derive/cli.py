@@ -20,7 +20,6 @@ from derive import catalog
 from derive import kinematics as kin
 from derive.algebra.expr import ExpressionError, parse_expression
 from derive.algebra.messages import clipped, one_line, quoted, shown
-from derive.codegen.names import labelled
 from derive.codegen.output import OutputError, check_target, write_tree
 from derive.codegen.printers.base import UnprintableError
 from derive.models.bounds import ID_PATTERN, is_identifier
@@ -243,11 +242,9 @@ def _show_tree(m: Model) -> None:
         friction = "".join(f", {t} {getattr(j.friction, t)}" for t in m.friction)
         print(f"    {'  ' * depth[k]}{k + 1}. {clipped(j.name)} ({j.type}, axis {list(j.local.axis)}, "
               f"q={clipped(j.q)}) body {clipped(j.link.name)} m={j.link.mass}{friction}{marker}")
-    # the output names of catalog's tree fk and jacobian: T_/J_ + the link name, made distinct
-    taken = [i.name for i in catalog.Workspace(m, m.id).tree_inputs("q", "v", "a", "g0")] + ["p"]
-    link_names = [f.name for f in m.frames]
+    ws = catalog.Workspace(m, m.id)
     print(f"  frames: {len(m.frames)} (outputs of fk and jacobian)")
-    for f, T, J in zip(m.frames, labelled("T_", link_names, taken), labelled("J_", link_names, taken)):
+    for f, T, J in zip(m.frames, catalog.frame_output_names(ws, "T_"), catalog.frame_output_names(ws, "J_")):
         on = "the root" if f.joint < 0 else f"{f.joint + 1}. {clipped(m.joints[f.joint].name)}"
         print(f"    {clipped(f.name)} on {on}: {T}, {J}")
 
@@ -339,12 +336,17 @@ def cmd_dynamics(args) -> int:
         _, follow = coupling(m)
         value = catalog.coupled_matrix(quantity.coupling, m, value)
         steps = [(s, e.xreplace(follow)) for s, e in steps]
-    print(f"{args.quantity}:")
+    return _print_dynamics(args.quantity, value, steps, show)
+
+
+def _print_dynamics(name: str, value, steps, show) -> int:
+    """A dynamics quantity as its recorded steps, then its entries (``name1`` or ``name(i,j)``)."""
+    print(f"{name}:")
     for s, e in steps:
         show(s.name, e)
     for i in range(value.rows):
         for j in range(value.cols):
-            show(f"{args.quantity}{i + 1}" if value.cols == 1 else f"{args.quantity}({i + 1},{j + 1})", value[i, j])
+            show(f"{name}{i + 1}" if value.cols == 1 else f"{name}({i + 1},{j + 1})", value[i, j])
     return 0
 
 
@@ -361,13 +363,7 @@ def _tree_dynamics(args, m: Model, show) -> int:
         raise UsageError("a tree with mimic joints: use derive emit, which maps the followers onto their leaders")
     value, steps = kin.structured(lambda model, program=None: values[args.quantity](dt.Tree.of(model),
                                                                                     program=program), m)
-    print(f"{args.quantity}:")
-    for s, e in steps:
-        show(s.name, e)
-    for i in range(value.rows):
-        for j in range(value.cols):
-            show(f"{args.quantity}{i + 1}" if value.cols == 1 else f"{args.quantity}({i + 1},{j + 1})", value[i, j])
-    return 0
+    return _print_dynamics(args.quantity, value, steps, show)
 
 
 def cmd_generate(out: Path) -> int:

@@ -56,6 +56,14 @@ class Rotor:
     screw: sp.Matrix  # 6×1 axis it spins about, (a, 0) in its frame, for either joint type
 
 
+def joint_steps(joint: Joint, q) -> JointSteps:
+    """T_{parent, joint}(q) as its home pose and the joint's motion at q (rad or m)."""
+    home = Step(sp.Matrix(joint.local.rotation), sp.Matrix(joint.local.xyz))
+    if joint.revolute:
+        return JointSteps(home, Step(rot(joint.local.axis, q), sp.zeros(3, 1)))
+    return JointSteps(home, Step(sp.eye(3), sp.Matrix(joint.local.axis) * q))
+
+
 def rotor_screw(joint: Joint) -> sp.Matrix:
     """The rotor spins about the joint axis for either joint type (a ball screw for sliders)."""
     return screw(joint.local.axis, revolute=True)
@@ -106,12 +114,8 @@ class Chain:
         T = tuple(A.xreplace(subs) for A in local_transforms(model))
         rotor, steps = [], []
         for j, qj in zip(model.joints, q):
-            home = Step(sp.Matrix(j.local.rotation), sp.Matrix(j.local.xyz))
-            if j.revolute:
-                motion = Step(rot(j.local.axis, qj), sp.zeros(3, 1))
-            else:
-                motion = Step(sp.eye(3), sp.Matrix(j.local.axis) * qj)
-            steps.append(JointSteps(home, motion))
+            steps.append(joint_steps(j, qj))
+            home = steps[-1].home
             if motors and j.motor is not None:
                 rotor.append(Rotor(j.motor.gear_ratio, home, rotor_inertia(j), rotor_screw(j)))
             else:

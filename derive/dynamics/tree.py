@@ -35,10 +35,10 @@ from typing import NamedTuple
 import sympy as sp
 
 from derive.algebra.exact import substitute
-from derive.algebra.geometry import rot, skew
+from derive.algebra.geometry import skew
 from derive.algebra.program import Program
-from derive.algebra.spatial import link_inertia, screw, wrench_to_parent
-from derive.dynamics.chain import JointSteps, Step
+from derive.algebra.spatial import screw, wrench_to_parent
+from derive.dynamics.chain import JointSteps, joint_steps
 from derive.dynamics.forward_dynamics import SINGULAR_PIVOT
 from derive.dynamics.friction import columns as friction_columns
 from derive.dynamics.friction import joint_friction
@@ -104,12 +104,7 @@ class Tree:
             raise ValueError(f"{model.id}: motors on trees are not supported (serial chains only)")
         steps = []
         for j in model.joints:
-            home = Step(sp.Matrix(j.local.rotation), sp.Matrix(j.local.xyz))
-            if j.revolute:
-                motion = Step(rot(j.local.axis, j.q), sp.zeros(3, 1))
-            else:
-                motion = Step(sp.eye(3), sp.Matrix(j.local.axis) * j.q)
-            steps.append(JointSteps(home, motion))
+            steps.append(joint_steps(j, j.q))
         return cls(model, tree_parents(model), tuple(steps),
                    tuple(screw(j.local.axis, j.revolute) for j in model.joints),
                    tuple(Body.of(j.link) for j in model.joints), kt.root_screws(model),
@@ -316,31 +311,34 @@ def total_mass(tree: Tree) -> sp.Expr:
     return sum((b.m for b in tree.bodies), tree.root_body.m if tree.nr else sp.Integer(0))
 
 
-def com(tree: Tree, program: Program | None = None) -> sp.Matrix:
-    """The centre of mass in the world, 3×1 (Pinocchio's ``centerOfMass``)."""
-    _, _, moments, root = _world_first_moments(tree, program)
+def _centre(tree: Tree, program):
+    """(root pose, joint poses, first moments of :func:`_world_first_moments`, total mass, the centre of
+    mass in the world, recorded); a tree without mass has no centre of mass."""
+    base, poses, moments, root = _world_first_moments(tree, program)
     mass = total_mass(tree)
     if mass == 0:
         raise ValueError(f"{tree.model.id}: the tree has no mass; no centre of mass")
-    return _keep(program)(sum(moments, root) / mass)
+    return base, poses, moments, mass, _keep(program)(sum(moments, root) / mass)
+
+
+def com(tree: Tree, program: Program | None = None) -> sp.Matrix:
+    """The centre of mass in the world, 3×1 (Pinocchio's ``centerOfMass``)."""
+    return _centre(tree, program)[-1]
 
 
 def com_jacobian(tree: Tree, program: Program | None = None) -> sp.Matrix:
     """∂com/∂q in v's terms, 3 × nv, world axes (Pinocchio's ``jacobianCenterOfMass``)."""
     keep = _keep(program)
     model, nr = tree.model, tree.nr
-    base, poses, moments, root = _world_first_moments(tree, program)
-    mass = total_mass(tree)
-    if mass == 0:
-        raise ValueError(f"{model.id}: the tree has no mass; no centre of mass")
+    base, poses, moments, mass, c = _centre(tree, program)
     z = kt.axes(model, poses, program)
     children = tree.children()
     sub_m = [b.m for b in tree.bodies]
     sub_h = list(moments)
     for i in reversed(range(model.dof)):
-        for c in children[i]:
-            sub_m[i] = sub_m[i] + sub_m[c]
-            sub_h[i] = sub_h[i] + sub_h[c]
+        for child in children[i]:
+            sub_m[i] = sub_m[i] + sub_m[child]
+            sub_h[i] = sub_h[i] + sub_h[child]
         sub_h[i] = keep(sub_h[i])
     J = sp.zeros(3, tree.nv)
     for i, joint in enumerate(model.joints):
@@ -349,7 +347,6 @@ def com_jacobian(tree: Tree, program: Program | None = None) -> sp.Matrix:
         else:
             J[:, nr + i] = z[i] * (sub_m[i] / mass)
     if nr:
-        c = keep((sum(moments, root)) / mass)
         r = keep(c - base.p)
         for k in range(nr):
             w = base.R * tree.root_S[:3, k]
@@ -362,11 +359,7 @@ def centroidal_map(tree: Tree, program: Program | None = None) -> sp.Matrix:
     mass, world axes (Pinocchio's ``computeCentroidalMap``)."""
     keep = _keep(program)
     model, nr = tree.model, tree.nr
-    base, poses, moments, root_moment = _world_first_moments(tree, program)
-    mass = total_mass(tree)
-    if mass == 0:
-        raise ValueError(f"{model.id}: the tree has no mass; no centre of mass")
-    c = keep(sum(moments, root_moment) / mass)
+    base, poses, _, _, c = _centre(tree, program)
     root, bodies = composites(tree, program)
     A = sp.zeros(6, tree.nv)
 

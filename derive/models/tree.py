@@ -34,9 +34,9 @@ import sympy as sp
 from derive.algebra.exact import compose
 from derive.algebra.expr import symbol
 from derive.algebra.messages import listing, one_line, quoted
-from derive.models.bounds import MAX_DOF, MAX_FILE_BYTES, identifier_from, positive_semidefinite_numeric, read_model_file
+from derive.models.bounds import MAX_DOF, identifier_from, positive_semidefinite_numeric
 from derive.models.model import BaseForm, Frame, Joint, Link, LocalForm, Matrix, Mimic, Model, root
-from derive.models.urdf import GRAVITY, IDENTITY, MOVING, Reader, joint_positions, link_tree, merged_body, pose_after
+from derive.models.urdf import GRAVITY, IDENTITY, MOVING, joint_positions, merged_body, pose_after, read_file
 
 __all__ = ["load_urdf_tree", "UrdfTree", "pinocchio_order"]
 
@@ -76,11 +76,7 @@ def branches(path: str | Path, base: str | None = None) -> bool:
     than one chain: some link has two child branches that both hold moving joints.  Malformed files
     are left to the loaders, whose errors name the field."""
     try:
-        r = Reader(str(path))
-        top = r.root(read_model_file(Path(path), MAX_FILE_BYTES))
-        links = r.links(top)
-        joints = [r.joint(e) for e in r.elements(top, "joint")]
-        by_child, children = link_tree(r, links, joints)
+        _, _, links, _, by_child, children = read_file(Path(path))
     except Exception:  # noqa: BLE001 -- the loader that runs next reports it
         return False
     roots = [name for name in links if name not in by_child]
@@ -106,15 +102,9 @@ def load_urdf_tree(path: str | Path, base: str | None = None, model_id: str | No
     (``fixed``, ``free`` or ``planar``), reporting the poses of ``frames`` (link names; default: the
     leaves).  ``lock``: joint name -> value of joints to hold rigid."""
     path = Path(path)
-    r = Reader(str(path))
-    top = r.root(read_model_file(path, MAX_FILE_BYTES))
-    links = r.links(top)
-    joints = [r.joint(e) for e in r.elements(top, "joint")]
-    by_child, children = link_tree(r, links, joints)
-    roots = [name for name in links if name not in by_child]
-    if len(roots) != 1:
-        r.fail("", f"expected one root link, found {len(roots)}: {listing(roots)}")
-    base = base or roots[0]
+    f = read_file(path)
+    r, top, links, joints, by_child, children = f
+    base = base or f.root_link()
     if base not in links:
         r.fail("base", f"no link named {quoted(base)}; links: {listing(links)}")
     order = pinocchio_order(base, children)

@@ -55,6 +55,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import NamedTuple
 from functools import cached_property
 from pathlib import Path
 
@@ -367,6 +368,34 @@ def merged_body(name: str, parts: list[tuple[sp.Matrix, _Inertial]]) -> Link:
     return Link(name, mass, Matrix(first), Matrix(inertia), Matrix(com), Matrix(inertia + mass * Kc * Kc))
 
 
+class UrdfFile(NamedTuple):
+    """A URDF file read as its link tree: the reader (for messages), the <robot> element, links by
+    name, joints in file order, the parent joint of each link and the child joints of each link."""
+
+    reader: "Reader"
+    robot: object
+    links: dict
+    joints: list
+    by_child: dict
+    children: dict
+
+    def root_link(self) -> str:
+        """The one link without a parent joint (else an error naming them)."""
+        roots = [name for name in self.links if name not in self.by_child]
+        if len(roots) != 1:
+            self.reader.fail("", f"expected one root link, found {len(roots)}: {listing(roots)}")
+        return roots[0]
+
+
+def read_file(path: Path) -> UrdfFile:
+    """Parse a URDF file (bounded, defused) and check that its joints form a tree of links."""
+    r = Reader(str(path))
+    robot = r.root(read_model_file(path, MAX_FILE_BYTES))
+    links = r.links(robot)
+    joints = [r.joint(e) for e in r.elements(robot, "joint")]
+    return UrdfFile(r, robot, links, joints, *link_tree(r, links, joints))
+
+
 def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
               model_id: str | None = None, lock: Mapping[str, sp.Expr] | None = None) -> UrdfChain:
     """The serial chain from ``base`` (default: the root link) to ``tip`` (default: see the module docstring).
@@ -378,15 +407,9 @@ def load_urdf(path: str | Path, base: str | None = None, tip: str | None = None,
     :attr:`UrdfChain.id_was_derived` says whether that name had to be changed to become an id.
     """
     path = Path(path)
-    r = Reader(str(path))
-    root = r.root(read_model_file(path, MAX_FILE_BYTES))
-    links = r.links(root)
-    joints = [r.joint(e) for e in r.elements(root, "joint")]
-    by_child, children = link_tree(r, links, joints)
-    roots = [name for name in links if name not in by_child]
-    if len(roots) != 1:
-        r.fail("", f"expected one root link, found {len(roots)}: {listing(roots)}")
-    base = base or roots[0]
+    f = read_file(path)
+    r, root, links, joints, by_child, children = f
+    base = base or f.root_link()
     for name, what in ((base, "base"), (tip, "tip")):
         if name is not None and name not in links:
             r.fail(what, f"no link named {quoted(name)}; links: {listing(links)}")
